@@ -1,0 +1,160 @@
+"""Lower sympy expressions to CasADi SX: a memoised tree walk.
+
+* ``Piecewise`` -> nested ``if_else`` (both branches are evaluated; the inactive one does
+  not leak NaN in SX);
+* ``Integral`` with variable limits -> a fixed composite Gauss-Legendre sum whose panels are
+  graded toward the lower limit (the contact point, where the tooth section is thinnest):
+  panels at fractions ``PANELS`` of the interval, ``NODES_PER_PANEL`` nodes each. Polynomial
+  integrands get the exact order on one panel. With 3 x 12 nodes the bending integral is
+  within 5e-12 of an mpmath reference for 12-300 teeth up to tip contact (tests/test_quadrature.py);
+* applied undefined functions -> calls of CasADi functions given in ``calls``.
+"""
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+PANELS = (0.0, 0.05, 0.3, 1.0)
+NODES_PER_PANEL = 12
+
+_UNARY = {
+    sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos,
+    sp.atan: ca.atan, sp.exp: ca.exp, sp.log: ca.log, sp.floor: ca.floor, sp.Abs: ca.fabs,
+    sp.sign: ca.sign,
+}
+_RELATIONS = {
+    sp.StrictLessThan: lambda a, b: a < b, sp.LessThan: lambda a, b: a <= b,
+    sp.StrictGreaterThan: lambda a, b: a > b, sp.GreaterThan: lambda a, b: a >= b,
+    sp.Equality: lambda a, b: a == b, sp.Unequality: lambda a, b: a != b,
+}
+
+
+def gauss_legendre_rule(integrand, var, lower, upper):
+    """(nodes as fractions in [0, 1], weights) of the rule used for one integral."""
+    if integrand.is_polynomial(var):
+        n = max(1, int(np.ceil((sp.degree(integrand, var) + 1) / 2)))
+        xg, wg = np.polynomial.legendre.leggauss(n)
+        return (xg + 1) / 2, wg / 2
+    xg, wg = np.polynomial.legendre.leggauss(NODES_PER_PANEL)
+    nodes, weights = [], []
+    for a, b in zip(PANELS[:-1], PANELS[1:]):
+        nodes.extend(a + (b - a) * (xg + 1) / 2)
+        weights.extend((b - a) * wg / 2)
+    return np.array(nodes), np.array(weights)
+
+
+class Lowering:
+    """Walks sympy expressions into SX given a map of symbols to SX and callable functions.
+
+    ``calls`` maps an undefined sympy function (e.g. ``c_bending``) to (casadi Function f(x, p),
+    output index, the callee's parameter symbols). A call ``c(x, p_1, .., p_k)`` gives the
+    first k parameters; the rest are taken from this lowering's own symbols.
+    """
+
+    def __init__(self, symbols, calls=None):
+        self.symbols = dict(symbols)
+        self.calls = calls or {}
+        self.cache = {}
+        self._call_cache = {}
+
+    def define(self, symbol, expr):
+        """Bind an intermediate symbol to the lowered value of expr."""
+        self.symbols[symbol] = self(expr)
+
+    def __call__(self, e):
+        e = sp.sympify(e)
+        if e in self.cache:
+            return self.cache[e]
+        out = self._lower(e)
+        self.cache[e] = out
+        return out
+
+    def _lower(self, e):
+        if e.is_Symbol:
+            if e not in self.symbols:
+                raise KeyError(f"symbol {e} has no value in the lowering")
+            return self.symbols[e]
+        if e is sp.true:
+            return ca.SX(1)
+        if e is sp.false:
+            return ca.SX(0)
+        if e.is_Number or e.is_NumberSymbol:
+            return ca.SX(float(e))
+        if e.is_Add:
+            out = self(e.args[0])
+            for a in e.args[1:]:
+                out = out + self(a)
+            return out
+        if e.is_Mul:
+            out = self(e.args[0])
+            for a in e.args[1:]:
+                out = out * self(a)
+            return out
+        if e.is_Pow:
+            base, expo = e.args
+            if expo == sp.S.Half:
+                return ca.sqrt(self(base))
+            if expo == -sp.S.Half:
+                return 1 / ca.sqrt(self(base))
+            if expo.is_Integer:
+                return self(base) ** int(expo)
+            return self(base) ** self(expo)
+        if isinstance(e, sp.Piecewise):
+            *branches, (last, cond) = e.args
+            out = self(last) if cond is sp.true else ca.SX(np.nan)
+            if cond is not sp.true:
+                branches = list(e.args)
+            for expr, c in reversed(branches):
+                out = ca.if_else(self(c), self(expr), out)
+            return out
+        if isinstance(e, sp.And):
+            out = self(e.args[0])
+            for a in e.args[1:]:
+                out = ca.logic_and(out, self(a))
+            return out
+        if isinstance(e, sp.Or):
+            out = self(e.args[0])
+            for a in e.args[1:]:
+                out = ca.logic_or(out, self(a))
+            return out
+        if isinstance(e, sp.Not):
+            return ca.logic_not(self(e.args[0]))
+        if type(e) in _RELATIONS:
+            return _RELATIONS[type(e)](self(e.lhs), self(e.rhs))
+        if isinstance(e, sp.Min):
+            out = self(e.args[0])
+            for a in e.args[1:]:
+                out = ca.fmin(out, self(a))
+            return out
+        if isinstance(e, sp.Max):
+            out = self(e.args[0])
+            for a in e.args[1:]:
+                out = ca.fmax(out, self(a))
+            return out
+        if e.func in _UNARY:
+            return _UNARY[e.func](self(e.args[0]))
+        if isinstance(e, sp.Integral):
+            return self._integral(e)
+        if isinstance(e, sp.core.function.AppliedUndef):
+            return self._call(e)
+        raise NotImplementedError(f"no CasADi lowering for {type(e).__name__}: {e}")
+
+    def _integral(self, e):
+        (var, lower, upper), = e.limits
+        lo, hi = self(lower), self(upper)
+        nodes, weights = gauss_legendre_rule(e.function, var, lower, upper)
+        total = 0
+        for t, w in zip(nodes, weights):
+            inner = Lowering({**self.symbols, var: lo + (hi - lo) * float(t)}, self.calls)
+            inner.cache = {k: v for k, v in self.cache.items() if var not in k.free_symbols}
+            inner._call_cache = self._call_cache
+            total = total + float(w) * inner(e.function)
+        return (hi - lo) * total
+
+    def _call(self, e):
+        fn, index, params = self.calls[e.func]
+        key = (fn.name(), e.args)
+        if key not in self._call_cache:
+            own = [self(a) for a in e.args]
+            shared = [self(s) for s in params[len(own) - 1:]]
+            self._call_cache[key] = fn(own[0], ca.vertcat(*own[1:], *shared))
+        return self._call_cache[key][index]

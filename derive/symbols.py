@@ -1,0 +1,68 @@
+"""Named symbols: one table that geometry, stiffness modules, codegen and the report read.
+
+Each entry is ``name: (symbol, unit, meaning)``. Angles are in radians, lengths in
+metres, forces in newtons (SI inside, everywhere).
+"""
+import sympy as sp
+
+_TABLE = {
+    # pair and tooth geometry
+    "z": ("z", "1", "number of teeth of one member"),
+    "z1": ("z_1", "1", "number of teeth of the pinion"),
+    "z2": ("z_2", "1", "number of teeth of the gear"),
+    "m": ("m", "m", "module"),
+    "alpha0": (r"\alpha_0", "rad", "pressure angle of the basic rack"),
+    "ha": ("h_a^*", "1", "addendum coefficient"),
+    "cc": ("c^*", "1", "bottom clearance coefficient"),
+    "rho": (r"\rho^*", "1", "cutter tip radius coefficient (rho_f / m)"),
+    "L": ("L", "m", "face width"),
+    "E": ("E", "Pa", "Young's modulus"),
+    "nu": (r"\nu", "1", "Poisson's ratio"),
+    "r_int": ("r_{int}", "m", "hub bore radius of one member"),
+    "r_int1": ("r_{int,1}", "m", "hub bore radius of the pinion"),
+    "r_int2": ("r_{int,2}", "m", "hub bore radius of the gear"),
+    # per-tooth quantities
+    "Rb": ("R_b", "m", "base circle radius"),
+    "Rf": ("R_f", "m", "root (dedendum) circle radius"),
+    "Ra": ("R_a", "m", "tip (addendum) circle radius"),
+    "alpha1": (r"\alpha_1", "rad", "angle between the line of action and the normal to the tooth centre line"),
+    "alpha2": (r"\alpha_2", "rad", "half tooth angle on the base circle"),
+    "alpha3": (r"\alpha_3", "rad", "half tooth angle of the straight root segment on the root circle"),
+    "alpha5": (r"\alpha_5", "rad", "involute parameter at the root circle (teeth with R_f > R_b)"),
+    "alpha": (r"\alpha", "rad", "involute parameter along the profile (integration variable)"),
+    "x": ("x", "m", "centre-line coordinate from the gear centre (integration variable)"),
+    "theta_f": (r"\theta_f", "rad", "half angle of the tooth root on the root circle"),
+    # mesh
+    "theta": (r"\theta", "rad", "driving-gear rotation since the engagement of a tooth pair"),
+    "F": ("F", "N", "transmitted load along the line of action"),
+    "Fi": ("F_i", "N", "load carried by tooth pair i"),
+    "lam": (r"\lambda", "1", "fillet-foundation correction in double contact"),
+    "s": ("s", "m", "position along the path of contact, from where a pair engages"),
+    # option codes (integers carried as reals into generated code)
+    "driving": (r"\mathrm{drv}", "1", "1 when the gear drives, 0 when the pinion drives"),
+    "hertz_form": (r"\mathrm{hz}", "1", "Hertz form code (derive.hertz.FORMS)"),
+    "uf_convention": (r"\mathrm{uf}", "1", "u_f convention code (derive.foundation.UF_CONVENTIONS)"),
+    "plane_strain": (r"\mathrm{ps}", "1", "1 for plane strain E/(1-nu^2) in the tooth terms, 0 for plane stress"),
+}
+
+
+_SIGNED = {"alpha1", "alpha", "alpha5", "theta", "s", "driving", "hertz_form", "uf_convention", "plane_strain"}
+
+
+def sym(name):
+    """The sympy symbol registered under ``name``: real, and positive unless it is an angle
+    that may change sign or be zero (angles, positions, option codes). Always the same object
+    for a name."""
+    latex, _, _ = _TABLE[name]
+    return sp.Symbol(latex, real=True, positive=True if name not in _SIGNED else None)
+
+
+def describe(name):
+    """(unit, meaning) of a registered symbol, for docs and the report."""
+    _, unit, meaning = _TABLE[name]
+    return unit, meaning
+
+
+def names():
+    """All registered symbol names."""
+    return list(_TABLE)
