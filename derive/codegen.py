@@ -17,7 +17,7 @@ from pathlib import Path
 import casadi as ca
 import jinja2
 
-from derive import mesh
+from derive import foundation, mesh
 from derive.lowering import NODES_PER_PANEL, PANELS, Lowering
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -52,7 +52,7 @@ def _solve_implicit(model, low):
         hi = ca.if_else(gx > 0, x, hi)
         lo = ca.if_else(gx > 0, lo, x)
         step = x - gx / dgx
-        x = ca.if_else(ca.logic_and(step > lo, step < hi), step, (lo + hi) / 2)
+        x = ca.if_else(ca.logic_and(step >= lo, step <= hi), step, (lo + hi) / 2)
     low.symbols[model.unknown] = x
 
 
@@ -128,6 +128,7 @@ def generate(outdir):
         "source_hash": digest, "casadi_version": ca.__version__, "c_sources": [C_SOURCE, "gearfault_batch.c"],
         "quadrature": {"panels": list(PANELS), "nodes_per_panel": NODES_PER_PANEL},
         "newton_steps": NEWTON_STEPS, "functions": functions,
+        "sainsot_validity": foundation.VALIDITY,
     }
     (outdir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (outdir / "__init__.py").write_text(_render("loader.py.j2", digest=digest))

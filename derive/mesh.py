@@ -76,7 +76,8 @@ def tooth_definitions():
         (Rf, geometry.root_radius(z, m, ha, cc)),
         (alpha2, geometry.half_tooth_angle_base(z, alpha0)),
         (alpha3, sp.asin(Rb * sp.sin(alpha2) / Rf)),
-        (alpha5, alpha2 - sp.sqrt((Rf / Rb) ** 2 - 1)),
+        # alpha_5 = alpha_2 when R_f <= R_b: the root circle is then below the involute start
+        (alpha5, alpha2 - sp.sqrt(sp.Max((Rf / Rb) ** 2 - 1, 0))),
         (theta_f, geometry.root_half_angle(z, alpha0, ha, rho)),
     ])
 

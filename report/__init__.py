@@ -1,0 +1,1 @@
+"""Runs studies on the generated functions and shows them: tables, figures, CLI, reports."""

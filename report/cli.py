@@ -1,0 +1,120 @@
+"""The ``gearfault`` console script.
+
+    gearfault tvms [--study NAME|PATH] [--set KEY=VALUE ...] [--at-deg A ...] [--points N] [--json]
+    gearfault calibrate [--study ...] [--set ...]        lambda that meets Table 2's Q
+    gearfault report [--study ...] [--set ...] [--out DIR]
+
+Bad input ends with one line ``gearfault: error: ...`` naming the key and exit status 2.
+"""
+import argparse
+import json
+import math
+import sys
+import warnings
+
+import numpy as np
+
+from report import study as study_mod
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(2, f"gearfault: error: {message}\n")
+
+
+def _common(p):
+    p.add_argument("--study", default="thesis", help="embedded study name or path to a .toml (default: thesis)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a study key (repeatable), e.g. --set pair.module_mm=3.2")
+
+
+def _parser():
+    ap = _Parser(prog="gearfault", description="Spur-gear mesh stiffness and fault dynamics.")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    t = sub.add_parser("tvms", help="time-varying mesh stiffness of a study")
+    _common(t)
+    t.add_argument("--at-deg", nargs="+", type=float, metavar="A",
+                   help="driving-gear rotation angles (deg) from the engagement of a tooth pair, as the thesis's Q and P")
+    t.add_argument("--points", type=int, help="evenly spaced samples over one revolution of the driving gear")
+    t.add_argument("--json", action="store_true", help="print one JSON object")
+    c = sub.add_parser("calibrate", help="calibrate model.lambda against the thesis's Table 2 Q point")
+    _common(c)
+    r = sub.add_parser("report", help="build the report of a study (HTML, figures, tables)")
+    _common(r)
+    r.add_argument("--out", default="out/report", help="output directory (replaced only when the build succeeds)")
+    return ap
+
+
+def _tvms(args, st):
+    from report import tvms
+    if args.at_deg is not None and args.points is not None:
+        raise study_mod.StudyError("--at-deg and --points: give one of them")
+    if args.points is not None:
+        theta = tvms.revolution_angles(args.points)
+    else:
+        degs = args.at_deg if args.at_deg is not None else [1.94, 5.24]
+        theta = np.radians(degs)
+    r = tvms.mesh_stiffness(st, theta)
+    summ = tvms.summary(st)
+    warnings_seen = tvms.check_foundation_domain(st)
+    if args.json:
+        out = {
+            "study": st.label,
+            "angle_deg": [float(a) for a in np.degrees(theta)],
+            "stiffness_N_per_m": r["stiffness"].tolist(),
+            "double_contact": [bool(d > 0.5) for d in r["double_contact"]],
+            "pair_loads_N": [[float(a), float(b)] for a, b in zip(r["pair1_load"], r["pair2_load"])],
+            "options": tvms.model_options(st),
+            "zones": tvms.zones(st),
+            "summary": summ,
+            "warnings": warnings_seen,
+        }
+        print(json.dumps(out, indent=1))
+        return
+    print(f"study: {st.label}   driving: {st['pair.driving']}   hertz: {st['model.hertz']}   "
+          f"u_f: {st['model.fillet_uf']}   lambda: {st['model.lambda']:g}   load: {st.line_of_action_load():.1f} N")
+    print(f"{'angle (deg)':>12} {'k (1e8 N/m)':>12} {'zone':>7} {'F1 (N)':>9} {'F2 (N)':>9}")
+    for a, k, d, f1, f2 in zip(np.degrees(theta), r["stiffness"], r["double_contact"], r["pair1_load"], r["pair2_load"]):
+        print(f"{a:12.4f} {k / 1e8:12.5f} {'double' if d > 0.5 else 'single':>7} {f1:9.2f} {f2:9.2f}")
+    iso = summ["iso6336"]
+    print(f"mesh period mean {summ['mean_N_per_m'] / 1e8:.4f}, single-zone mean {summ['single_zone_mean_N_per_m'] / 1e8:.4f}, "
+          f"min {summ['min_N_per_m'] / 1e8:.4f}, max {summ['max_N_per_m'] / 1e8:.4f} (1e8 N/m)")
+    print(f"ISO 6336-1 method B: c' = {iso['single_stiffness_N_per_m'] / 1e8:.4f}, c_ga = {iso['mesh_stiffness_N_per_m'] / 1e8:.4f} (1e8 N/m); "
+          f"with the low-load factor {iso['low_load_factor']:.3f}: {iso['single_stiffness_low_load_N_per_m'] / 1e8:.4f}, "
+          f"{iso['mesh_stiffness_low_load_N_per_m'] / 1e8:.4f}")
+
+
+def _calibrate(args, st):
+    from report import calibration, thesis_values
+    lam = calibration.calibrate_lambda(st)
+    tuned = st.with_overrides([("model.lambda", lam)])
+    q, p = thesis_values.TABLE2["Q"], thesis_values.TABLE2["P"]
+    print(f"lambda = {lam:.6f}  (Q target {q['proposed_N_per_m']:.4g} N/m at {q['angle_deg']} deg)")
+    print(f"check: P at {p['angle_deg']} deg = {calibration.stiffness_at(tuned, p['angle_deg']):.5g} N/m "
+          f"(thesis {p['proposed_N_per_m']:.4g})")
+
+
+def _report(args, st):
+    from report import build
+    path = build.build(st, args.out, progress=lambda msg: print(f"[report] {msg}", file=sys.stderr))
+    print(path)
+
+
+def _format_warning(message, category, filename, lineno, file=None, line=None):
+    return f"gearfault: warning: {message}\n"
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
+    warnings.formatwarning = _format_warning
+    try:
+        st = study_mod.load(args.study, args.overrides)
+        {"tvms": _tvms, "calibrate": _calibrate, "report": _report}[args.command](args, st)
+    except (study_mod.StudyError, ValueError, ArithmeticError) as err:
+        print(f"gearfault: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,54 @@
+"""Matplotlib figures of the report, returned as SVG text (paths for glyphs, fixed hash salt:
+byte-stable output)."""
+import io
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+matplotlib.rcParams.update({"svg.fonttype": "path", "svg.hashsalt": "gearfault", "font.size": 9})
+
+
+def _svg(fig):
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def tvms_figure(theta_rad, result, zones, marks=()):
+    """TVMS over the given angles with double-contact zones shaded and labelled points marked."""
+    deg = [math.degrees(t) for t in theta_rad]
+    fig, ax = plt.subplots(figsize=(7.0, 3.0))
+    ax.plot(deg, result["stiffness"] / 1e8, color="C0", lw=1.4, label="TVMS (this toolkit)")
+    period, double = math.degrees(zones["mesh_period_rad"]), math.degrees(zones["double_zone_rad"])
+    k = 0
+    while k * period < deg[-1]:
+        ax.axvspan(k * period, min(k * period + double, deg[-1]), color="0.9", lw=0,
+                   label="double contact" if k == 0 else None)
+        k += 1
+    for label, angle, value in marks:
+        ax.plot([angle], [value / 1e8], "o", color="C3", ms=4)
+        ax.annotate(f"{label} ({angle:g}°)", (angle, value / 1e8), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.set_xlabel("driving-gear rotation from pair engagement (°)")
+    ax.set_ylabel("mesh stiffness (×10⁸ N/m)")
+    ax.set_xlim(deg[0], deg[-1])
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+    return _svg(fig)
+
+
+def components_figure(theta_rad, result):
+    """Stiffness of each compliance component of the engaging pair (both teeth in series)."""
+    deg = [math.degrees(t) for t in theta_rad]
+    fig, ax = plt.subplots(figsize=(7.0, 3.0))
+    for name in ("bending", "shear", "axial", "fillet", "hertz"):
+        ax.semilogy(deg, 1.0 / result[f"pair1_{name}_compliance"], lw=1.2, label=name)
+    ax.set_xlabel("driving-gear rotation from pair engagement (°)")
+    ax.set_ylabel("component stiffness of pair 1 (N/m)")
+    ax.set_xlim(deg[0], deg[-1])
+    ax.legend(ncol=5, fontsize=8, loc="upper center")
+    ax.grid(alpha=0.3, which="both")
+    return _svg(fig)

@@ -1,0 +1,232 @@
+"""Studies: load a TOML study (embedded name or path), apply ``--set`` overrides, validate every
+key with a one-line error naming the key and its allowed range, and turn the result into the
+SI parameter vectors of the generated functions.
+
+Units live in the key names (``module_mm``, ``youngs_modulus_Pa``); everything past this module
+is SI.
+"""
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+import generated
+
+
+class StudyError(ValueError):
+    """A study that cannot be run; the message names the key and what is allowed."""
+
+
+@dataclass(frozen=True)
+class Key:
+    """One study key: its kind ("int", "float", "choice"), bounds or choices, and meaning."""
+    kind: str
+    doc: str
+    low: float = None
+    high: float = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple = ()
+
+    def allowed(self):
+        if self.kind == "choice":
+            return "one of " + ", ".join(f'"{c}"' for c in self.choices)
+        lo = "-inf" if self.low is None else f"{self.low:g}"
+        hi = "inf" if self.high is None else f"{self.high:g}"
+        kind = "an integer" if self.kind == "int" else "a number"
+        return f"{kind} in {'(' if self.low_open or self.low is None else '['}{lo}, {hi}{')' if self.high_open or self.high is None else ']'}"
+
+    def check(self, name, value):
+        if self.kind == "choice":
+            if value not in self.choices:
+                raise StudyError(f"{name} = {value!r}: must be {self.allowed()}")
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or (self.kind == "int" and not float(value).is_integer()):
+            raise StudyError(f"{name} = {value!r}: must be {self.allowed()}")
+        v = int(value) if self.kind == "int" else float(value)
+        if not math.isfinite(v):
+            raise StudyError(f"{name} = {value!r}: must be {self.allowed()}")
+        too_low = self.low is not None and (v <= self.low if self.low_open else v < self.low)
+        too_high = self.high is not None and (v >= self.high if self.high_open else v > self.high)
+        if too_low or too_high:
+            raise StudyError(f"{name} = {value!r}: must be {self.allowed()}")
+        return v
+
+
+def _pos(doc, high=None):
+    return Key("float", doc, low=0.0, low_open=True, high=high)
+
+
+#: Every study key, its kind, range and meaning (the README's key table is made from this).
+KEYS = {
+    "pinion.teeth": Key("int", "number of teeth of the pinion (the smaller member)", low=5, high=1000),
+    "pinion.hub_bore_radius_mm": _pos("hub bore radius of the pinion; inside its root circle"),
+    "gear.teeth": Key("int", "number of teeth of the gear", low=5, high=1000),
+    "gear.hub_bore_radius_mm": _pos("hub bore radius of the gear; inside its root circle"),
+    "pair.module_mm": _pos("module", high=100.0),
+    "pair.pressure_angle_deg": Key("float", "pressure angle of the basic rack", low=10.0, high=35.0),
+    "pair.face_width_mm": _pos("face width", high=2000.0),
+    "pair.addendum_coefficient": _pos("addendum coefficient h_a*", high=2.0),
+    "pair.clearance_coefficient": Key("float", "bottom clearance coefficient c*", low=0.0, high=1.0),
+    "pair.cutter_tip_radius_coefficient": Key("float", "cutter tip radius rho*/m; at most the full-round value c*/(1 - sin a0)", low=0.0),
+    "pair.driving": Key("choice", "which member drives (and whose rotation angles are given)", choices=("gear", "pinion")),
+    "material.youngs_modulus_Pa": _pos("Young's modulus of both members"),
+    "material.poisson_ratio": Key("float", "Poisson's ratio of both members", low=0.0, high=0.5, low_open=True, high_open=True),
+    "load.driving_torque_Nm": _pos("torque on the driving member; the line-of-action load is T / R_b"),
+    "model.hertz": Key("choice", "Hertz contact: linear (Yang & Lin), nonlinear (Palmgren, 1.275 in the denominator), thesis (1.275 in the numerator, as printed)", choices=("linear", "nonlinear", "thesis")),
+    "model.fillet_uf": Key("choice", "u_f of the Sainsot foundation term: centreline (load line meets the centre line), contact (contact point height), radial", choices=("centreline", "contact", "radial")),
+    "model.plane": Key("choice", "plane stress (E) or plane strain (E/(1-nu^2)) in the tooth bending and axial terms", choices=("stress", "strain")),
+    "model.lambda": Key("float", "fillet-foundation correction lambda in double contact (thesis §2.2); 1 = classical", low=0.0, high=2.0, low_open=True),
+}
+
+_CODES = {
+    "pair.driving": {"pinion": 0, "gear": 1},
+    "model.hertz": {"linear": 0, "nonlinear": 1, "thesis": 2},
+    "model.fillet_uf": {"centreline": 0, "contact": 1, "radial": 2},
+    "model.plane": {"stress": 0, "strain": 1},
+}
+
+
+def _flatten(table, prefix=""):
+    flat = {}
+    for k, v in table.items():
+        if isinstance(v, dict):
+            flat.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            flat[f"{prefix}{k}"] = v
+    return flat
+
+
+def parse_assignment(text):
+    """KEY=VALUE (VALUE a TOML value, or a bare word taken as a string) -> (key, value)."""
+    key, sep, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not sep or not key or not raw:
+        raise StudyError(f"--set expects KEY=VALUE (e.g. pair.module_mm=3.2), got {text!r}")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def embedded_studies():
+    """Names of the studies shipped in report/studies/."""
+    return sorted(p.name[:-5] for p in resources.files("report").joinpath("studies").iterdir() if p.name.endswith(".toml"))
+
+
+def _read(name_or_path):
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise StudyError(f"--study {name_or_path}: no such study file")
+        text, label = path.read_text(), str(path)
+    else:
+        res = resources.files("report").joinpath("studies", f"{name_or_path}.toml")
+        if not res.is_file():
+            raise StudyError(f"--study {name_or_path}: not a file and not an embedded study ({', '.join(embedded_studies())})")
+        text, label = res.read_text(), name_or_path
+    try:
+        return _flatten(tomllib.loads(text)), label
+    except tomllib.TOMLDecodeError as err:
+        raise StudyError(f"study {label}: not valid TOML ({err})") from None
+
+
+class Study:
+    """A validated study: ``values`` maps every key of ``KEYS`` to its (study-unit) value."""
+
+    def __init__(self, values, label="custom"):
+        self.label = label
+        unknown = sorted(set(values) - set(KEYS))
+        if unknown:
+            raise StudyError(f"{unknown[0]}: unknown study key (known keys: see README 'Study keys')")
+        missing = sorted(set(KEYS) - set(values))
+        if missing:
+            raise StudyError(f"{missing[0]}: missing from study {label}; must be {KEYS[missing[0]].allowed()}")
+        self.values = {k: KEYS[k].check(k, values[k]) for k in KEYS}
+        self.geometry = self._pair_geometry()
+        self._check_pair()
+
+    def __getitem__(self, key):
+        return self.values[key]
+
+    def with_overrides(self, assignments):
+        """A new study with KEY=VALUE strings (or (key, value) pairs) applied."""
+        return Study(_apply(self.values, assignments), self.label + (" (modified)" if assignments else ""))
+
+    def option_codes(self):
+        return {k: _CODES[k][self.values[k]] for k in _CODES}
+
+    def mesh_parameters(self, load_N=None):
+        """The SI parameter vector of generated ``mesh_stiffness`` (and ``pair_geometry``)."""
+        v, codes = self.values, self.option_codes()
+        named = {
+            "z1": v["pinion.teeth"], "z2": v["gear.teeth"], "m": v["pair.module_mm"] * 1e-3,
+            "alpha0": math.radians(v["pair.pressure_angle_deg"]), "L": v["pair.face_width_mm"] * 1e-3,
+            "E": v["material.youngs_modulus_Pa"], "nu": v["material.poisson_ratio"],
+            "r_int1": v["pinion.hub_bore_radius_mm"] * 1e-3, "r_int2": v["gear.hub_bore_radius_mm"] * 1e-3,
+            "ha": v["pair.addendum_coefficient"], "cc": v["pair.clearance_coefficient"],
+            "rho": v["pair.cutter_tip_radius_coefficient"],
+            "F": self.line_of_action_load() if load_N is None else load_N,
+            "lam": v["model.lambda"], "driving": codes["pair.driving"], "hertz_form": codes["model.hertz"],
+            "uf_convention": codes["model.fillet_uf"], "plane_strain": codes["model.plane"],
+        }
+        return np.array([named[n] for n in generated.spec("mesh_stiffness")["parameters"]], dtype=float)
+
+    def line_of_action_load(self):
+        """F = T / R_b of the driving member (N)."""
+        member = 2 if self.values["pair.driving"] == "gear" else 1
+        return self.values["load.driving_torque_Nm"] / self.geometry[f"base_radius{member}"]
+
+    def _pair_geometry(self):
+        v = self.values
+        p = dict(zip(generated.spec("pair_geometry")["parameters"], [0.0] * 18))
+        p.update(z1=v["pinion.teeth"], z2=v["gear.teeth"], m=v["pair.module_mm"] * 1e-3,
+                 alpha0=math.radians(v["pair.pressure_angle_deg"]), ha=v["pair.addendum_coefficient"],
+                 cc=v["pair.clearance_coefficient"], rho=v["pair.cutter_tip_radius_coefficient"],
+                 r_int1=v["pinion.hub_bore_radius_mm"] * 1e-3, r_int2=v["gear.hub_bore_radius_mm"] * 1e-3,
+                 driving=1.0 if v["pair.driving"] == "gear" else 0.0)
+        vec = np.array([p[n] for n in generated.spec("pair_geometry")["parameters"]])
+        out = generated.evaluate("pair_geometry", [0.0], vec)[0]
+        return dict(zip(generated.spec("pair_geometry")["outputs"], out))
+
+    def _check_pair(self):
+        g, v = self.geometry, self.values
+        for member, i in (("pinion", 1), ("gear", 2)):
+            z = v[f"{member}.teeth"]
+            if z < g["undercut_limit"]:
+                raise StudyError(f"{member}.teeth = {z}: the rack undercuts below {g['undercut_limit']:.1f} teeth "
+                                 f"(allowed: an integer >= {math.ceil(g['undercut_limit'])} for this rack)")
+            if g[f"tip_thickness{i}"] <= 0:
+                raise StudyError(f"{member}.teeth = {z}: the tooth is pointed at the tip (reduce pair.addendum_coefficient)")
+            r_root = g[f"root_radius{i}"] * 1e3
+            bore = v[f"{member}.hub_bore_radius_mm"]
+            if bore >= r_root:
+                raise StudyError(f"{member}.hub_bore_radius_mm = {bore:g}: must lie inside the root circle (0, {r_root:.3f}) mm")
+        rho_max = g["full_round_tip_radius"]
+        if v["pair.cutter_tip_radius_coefficient"] > rho_max * 1.001:
+            raise StudyError(f"pair.cutter_tip_radius_coefficient = {v['pair.cutter_tip_radius_coefficient']:g}: "
+                             f"must be in [0, {rho_max:.4f}] (full-round c*/(1 - sin a0))")
+        eps = g["contact_ratio"]
+        if not 1.0 < eps < 2.0:
+            raise StudyError(f"pair.addendum_coefficient = {v['pair.addendum_coefficient']:g}: contact ratio {eps:.3f}; "
+                             "the model needs 1 < epsilon_alpha < 2 (one or two pairs in contact)")
+
+
+def _apply(values, assignments):
+    values = dict(values)
+    for a in assignments:
+        key, value = parse_assignment(a) if isinstance(a, str) else a
+        if key not in KEYS:
+            raise StudyError(f"{key}: unknown study key (known keys: see README 'Study keys')")
+        values[key] = value
+    return values
+
+
+def load(name_or_path="thesis", overrides=()):
+    """Read a study, apply KEY=VALUE overrides, then validate it once."""
+    values, label = _read(name_or_path)
+    return Study(_apply(values, overrides), label)

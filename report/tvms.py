@@ -1,0 +1,93 @@
+"""Time-varying mesh stiffness of a study: curves, zones, summary values and the model
+options used, from the generated ``mesh_stiffness`` function.
+
+Angles are rotations of the driving member (rad inside), measured from the instant a tooth
+pair engages (the start of a double-contact zone), as the thesis measures Q and P.
+"""
+import math
+import warnings
+
+import numpy as np
+
+import generated
+from report import iso6336
+
+OUTPUTS = generated.spec("mesh_stiffness")["outputs"]
+COMPONENTS = ("bending", "shear", "axial", "fillet", "hertz")
+
+
+class SainsotRangeWarning(UserWarning):
+    """The Sainsot fillet-foundation fit is used outside the domain it was fitted on."""
+
+
+def revolution_angles(points):
+    """``points`` evenly spaced driving-member angles over one revolution, [0, 2 pi)."""
+    if int(points) != points or points < 1:
+        raise ValueError(f"--points = {points}: must be an integer >= 1")
+    return np.linspace(0.0, 2 * math.pi, int(points), endpoint=False)
+
+
+def check_foundation_domain(study):
+    """Warn where h_f = r_f/r_int or theta_f is outside the Sainsot fit (1.4..7, 0.01..0.12 rad)."""
+    (hlo, hhi), (tlo, thi) = (generated.MANIFEST["sainsot_validity"][k] for k in ("h_f", "theta_f"))
+    messages = []
+    for member, i in (("pinion", 1), ("gear", 2)):
+        h, t = study.geometry[f"h_f{i}"], study.geometry[f"theta_f{i}"]
+        if not hlo <= h <= hhi:
+            messages.append(f"{member}: h_f = r_f/r_int = {h:.3f} outside [{hlo}, {hhi}]")
+        if not tlo <= t <= thi:
+            messages.append(f"{member}: theta_f = {t:.4f} rad outside [{tlo}, {thi}]")
+    if messages:
+        warnings.warn("Sainsot fillet-foundation fit extrapolated: " + "; ".join(messages), SainsotRangeWarning, stacklevel=2)
+    return messages
+
+
+def mesh_stiffness(study, angles_rad):
+    """All outputs of the generated mesh function at the given driving-member angles: a dict of
+    arrays keyed by output name (SI)."""
+    out = generated.evaluate("mesh_stiffness", np.asarray(angles_rad, dtype=float), study.mesh_parameters())
+    result = {name: out[:, i] for i, name in enumerate(OUTPUTS)}
+    bad = ~np.isfinite(result["stiffness"]) | (result["stiffness"] <= 0)
+    if bad.any():
+        raise ArithmeticError(f"mesh stiffness not finite/positive at {bad.sum()} angles "
+                              f"(first at {math.degrees(np.asarray(angles_rad)[bad][0]):.4f} deg); "
+                              "the pair geometry is outside the model's range")
+    return result
+
+
+def zones(study):
+    """Mesh period and double-zone length in driving-member rotation (rad)."""
+    g = study.geometry
+    return {"mesh_period_rad": g["mesh_period"], "double_zone_rad": g["double_zone_angle"],
+            "single_zone_rad": g["mesh_period"] - g["double_zone_angle"], "contact_ratio": g["contact_ratio"]}
+
+
+def summary(study, samples=720):
+    """Mean, extremes and zone means of the TVMS over one mesh period, and ISO 6336-1 c', c_ga."""
+    z = zones(study)
+    theta = (np.arange(samples) + 0.5) * z["mesh_period_rad"] / samples
+    r = mesh_stiffness(study, theta)
+    k, double = r["stiffness"], r["double_contact"] > 0.5
+    v = study.values
+    iso = iso6336.stiffness(
+        v["pinion.teeth"], v["gear.teeth"], v["pair.face_width_mm"] * 1e-3, math.radians(v["pair.pressure_angle_deg"]),
+        v["pair.addendum_coefficient"] + v["pair.clearance_coefficient"], z["contact_ratio"],
+        study.line_of_action_load() * math.cos(math.radians(v["pair.pressure_angle_deg"])))
+    return {
+        "mean_N_per_m": float(k.mean()), "min_N_per_m": float(k.min()), "max_N_per_m": float(k.max()),
+        "single_zone_mean_N_per_m": float(k[~double].mean()), "double_zone_mean_N_per_m": float(k[double].mean()),
+        "iso6336": iso,
+    }
+
+
+def model_options(study):
+    """The modelling choices in force, for JSON output and reports."""
+    v = study.values
+    return {
+        "driving": v["pair.driving"], "hertz": v["model.hertz"], "fillet_uf": v["model.fillet_uf"],
+        "plane": v["model.plane"], "lambda": v["model.lambda"],
+        "cutter_tip_radius_coefficient": v["pair.cutter_tip_radius_coefficient"],
+        "line_of_action_load_N": study.line_of_action_load(),
+        "angle_origin": "driving-member rotation from the engagement of a tooth pair (start of a double zone)",
+        "quadrature": generated.MANIFEST["quadrature"], "source_hash": generated.SOURCE_HASH,
+    }

@@ -1,0 +1,53 @@
+"""Involute geometry and the rotation -> alpha_1 map (derive/geometry.py)."""
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from derive import geometry
+from derive.symbols import sym
+
+z1, z2, m, a0, ha, cc = sym("z1"), sym("z2"), sym("m"), sym("alpha0"), sym("ha"), sym("cc")
+SEED = {z1: 19, z2: 48, m: 3.175e-3, a0: sp.rad(20), ha: 1, cc: sp.Rational(1, 4)}
+
+
+def test_seed_pair_radii_and_contact_ratio():
+    # formulas.md §0 (independent reference calculation) for m = 3.175 mm
+    assert float(geometry.base_radius(z1, m, a0).subs(SEED)) == pytest.approx(28.3435e-3, rel=1e-5)
+    assert float(geometry.root_radius(z2, m, ha, cc).subs(SEED)) == pytest.approx(72.2313e-3, rel=1e-5)
+    assert float(geometry.contact_ratio(z1, z2, m, a0, ha).subs(SEED)) == pytest.approx(1.6456, rel=1e-4)
+    assert float(geometry.half_tooth_angle_base(z1, a0).subs(SEED)) == pytest.approx(0.097578, rel=1e-5)
+
+
+def test_tooth_count_boundary_is_where_root_and_base_circles_meet():
+    z = sym("z")
+    zstar = geometry.tooth_count_boundary(ha, cc, a0).subs(SEED)
+    assert float(zstar) == pytest.approx(41.454, rel=1e-4)
+    diff = (geometry.root_radius(z, m, ha, cc) - geometry.base_radius(z, m, a0)).subs(SEED)
+    assert abs(float(diff.subs(z, zstar))) < 1e-15
+    assert float(diff.subs(z, 41)) < 0 < float(diff.subs(z, 42))
+
+
+def test_path_map_equals_tians_closed_form_for_the_driving_pinion(rng):
+    theta = sym("theta")
+    s = geometry.base_radius(z1, m, a0) * theta
+    l1, _ = geometry.tangent_distances(s, z1, z2, 0, m, a0, ha)
+    ours = sp.lambdify((theta, z1, z2), geometry.load_angle(l1, z1, a0).subs({m: 1e-3, a0: sp.rad(20), ha: 1}))
+    tian = sp.lambdify((theta, z1, z2), geometry.tian_pinion_load_angle(theta, z1, z2, a0).subs(a0, sp.rad(20)))
+    for _ in range(20):
+        a, b = int(rng.integers(18, 60)), int(rng.integers(18, 150))
+        t = rng.uniform(0, 2 * math.pi / a)
+        assert abs(ours(t, a, b) - tian(t, a, b)) < 1e-12
+
+
+def test_contact_runs_from_the_driven_tip_to_the_driving_tip():
+    s = sym("s")
+    g = geometry.contact_path_length(z1, z2, m, a0, ha).subs(SEED)
+    for driving, driver_tip, driven_tip in ((0, 0, 1), (1, 1, 0)):
+        l1, l2 = geometry.tangent_distances(s, z1, z2, driving, m, a0, ha)
+        ends = [[float(l.subs(SEED).subs(s, pos)) for l in (l1, l2)] for pos in (0, g)]
+        reach = [float(geometry.tip_reach(z, m, a0, ha).subs(SEED)) for z in (z1, z2)]
+        # at engagement the driven member touches with its tip, at the end the driving member
+        assert np.isclose(ends[0][driven_tip], reach[driven_tip], rtol=1e-12)
+        assert np.isclose(ends[1][driver_tip], reach[driver_tip], rtol=1e-12)
