@@ -101,13 +101,27 @@ def root_segment_compliances(section_of=healthy_section, E_tooth=E):
     return {k: sp.Integral(v, (x, x_root, x_base)) for k, v in dens.items()}
 
 
-def tooth_compliances(E_tooth=E, section_of=healthy_section):
-    """Bending, shear and axial compliance of one tooth, both branches as a Piecewise on
-    R_f < R_b (thesis §2.1: below / from 42 teeth)."""
+def branch_compliances(E_tooth=E, section_of=healthy_section):
+    """The thesis's two branches (§2.1) as a Piecewise on R_f < R_b: below 42 teeth the
+    involute down to the base circle plus the straight segment, from 42 teeth the involute
+    down to the root circle."""
     below = involute_compliances(-alpha1, alpha2, section_of, E_tooth)
     seg = root_segment_compliances(section_of, E_tooth)
     above = involute_compliances(-alpha1, alpha5, section_of, E_tooth)
     return {k: sp.Piecewise((below[k] + seg[k], Rf < Rb), (above[k], True)) for k in below}
+
+
+def tooth_compliances(E_tooth=E, section_of=healthy_section):
+    """``branch_compliances`` with the branch moved into the limit and the segment factor, so
+    that the involute integral is evaluated once whichever branch holds:
+
+        1/k = int_{-a1}^{a_end} (...) da + [R_f < R_b] int_{x_root}^{x_base} (...) dx,
+        a_end = a2 if R_f < R_b else a5.
+    """
+    a_end = sp.Piecewise((alpha2, Rf < Rb), (alpha5, True))
+    inv = involute_compliances(-alpha1, a_end, section_of, E_tooth)
+    seg = root_segment_compliances(section_of, E_tooth)
+    return {k: inv[k] + sp.Piecewise((seg[k], Rf < Rb), (0, True)) for k in inv}
 
 
 def tian_closed_forms():

@@ -21,7 +21,7 @@ from derive import foundation, mesh
 from derive.lowering import NODES_PER_PANEL, PANELS, Lowering
 
 ROOT = Path(__file__).resolve().parent.parent
-NEWTON_STEPS = 12
+NEWTON_STEPS = 6
 C_SOURCE = "gearfault_models.c"
 
 

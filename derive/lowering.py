@@ -4,17 +4,18 @@
   not leak NaN in SX);
 * ``Integral`` with variable limits -> a fixed composite Gauss-Legendre sum whose panels are
   graded toward the lower limit (the contact point, where the tooth section is thinnest):
-  panels at fractions ``PANELS`` of the interval, ``NODES_PER_PANEL`` nodes each. Polynomial
-  integrands get the exact order on one panel. With 3 x 12 nodes the bending integral is
-  within 5e-12 of an mpmath reference for 12-300 teeth up to tip contact (tests/test_quadrature.py);
+  panels at fractions ``PANELS`` of the interval, ``NODES_PER_PANEL`` nodes each (the fewest
+  nodes found that meet 1e-11 on the bending integral). Polynomial
+  integrands get the exact order on one panel. With 2 x 14 nodes the bending integral is
+  within 1e-11 of an mpmath reference for 12-300 teeth up to tip contact (tests/test_quadrature.py);
 * applied undefined functions -> calls of CasADi functions given in ``calls``.
 """
 import casadi as ca
 import numpy as np
 import sympy as sp
 
-PANELS = (0.0, 0.05, 0.3, 1.0)
-NODES_PER_PANEL = 12
+PANELS = (0.0, 0.15, 1.0)
+NODES_PER_PANEL = 14
 
 _UNARY = {
     sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos,

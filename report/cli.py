@@ -50,17 +50,16 @@ def _tvms(args, st):
     if args.at_deg is not None and args.points is not None:
         raise study_mod.StudyError("--at-deg and --points: give one of them")
     if args.points is not None:
-        theta = tvms.revolution_angles(args.points)
+        degs = np.degrees(tvms.revolution_angles(args.points))
     else:
-        degs = args.at_deg if args.at_deg is not None else [1.94, 5.24]
-        theta = np.radians(degs)
-    r = tvms.mesh_stiffness(st, theta)
+        degs = np.array(args.at_deg if args.at_deg is not None else [1.94, 5.24], dtype=float)
+    r = tvms.mesh_stiffness(st, np.radians(degs))
     summ = tvms.summary(st)
     warnings_seen = tvms.check_foundation_domain(st)
     if args.json:
         out = {
             "study": st.label,
-            "angle_deg": [float(a) for a in np.degrees(theta)],
+            "angle_deg": degs.tolist(),
             "stiffness_N_per_m": r["stiffness"].tolist(),
             "double_contact": [bool(d > 0.5) for d in r["double_contact"]],
             "pair_loads_N": [[float(a), float(b)] for a, b in zip(r["pair1_load"], r["pair2_load"])],
@@ -74,7 +73,7 @@ def _tvms(args, st):
     print(f"study: {st.label}   driving: {st['pair.driving']}   hertz: {st['model.hertz']}   "
           f"u_f: {st['model.fillet_uf']}   lambda: {st['model.lambda']:g}   load: {st.line_of_action_load():.1f} N")
     print(f"{'angle (deg)':>12} {'k (1e8 N/m)':>12} {'zone':>7} {'F1 (N)':>9} {'F2 (N)':>9}")
-    for a, k, d, f1, f2 in zip(np.degrees(theta), r["stiffness"], r["double_contact"], r["pair1_load"], r["pair2_load"]):
+    for a, k, d, f1, f2 in zip(degs, r["stiffness"], r["double_contact"], r["pair1_load"], r["pair2_load"]):
         print(f"{a:12.4f} {k / 1e8:12.5f} {'double' if d > 0.5 else 'single':>7} {f1:9.2f} {f2:9.2f}")
     iso = summ["iso6336"]
     print(f"mesh period mean {summ['mean_N_per_m'] / 1e8:.4f}, single-zone mean {summ['single_zone_mean_N_per_m'] / 1e8:.4f}, "

@@ -62,9 +62,9 @@ def _pos(doc, high=None):
 
 #: Every study key, its kind, range and meaning (the README's key table is made from this).
 KEYS = {
-    "pinion.teeth": Key("int", "number of teeth of the pinion (the smaller member)", low=5, high=1000),
+    "pinion.teeth": Key("int", "number of teeth of the pinion (member 1)", low=5, high=1000),
     "pinion.hub_bore_radius_mm": _pos("hub bore radius of the pinion; inside its root circle"),
-    "gear.teeth": Key("int", "number of teeth of the gear", low=5, high=1000),
+    "gear.teeth": Key("int", "number of teeth of the gear (member 2)", low=5, high=1000),
     "gear.hub_bore_radius_mm": _pos("hub bore radius of the gear; inside its root circle"),
     "pair.module_mm": _pos("module", high=100.0),
     "pair.pressure_angle_deg": Key("float", "pressure angle of the basic rack", low=10.0, high=35.0),

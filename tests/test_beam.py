@@ -41,6 +41,21 @@ def test_branches_agree_where_root_and_base_circles_coincide():
         assert (above[name].subs(at_boundary) - below[name]).simplify() == 0
 
 
+def test_single_integral_form_equals_the_two_branches(rng):
+    """tooth_compliances (branch in the limit) == branch_compliances (thesis's Piecewise)."""
+    one, two = beam.tooth_compliances(), beam.branch_compliances()
+    for Rf_over_Rb in (0.93, 1.0004, 1.05):
+        Rb, a2, a1 = 0.03, 0.09, 0.3
+        Rf = Rb * Rf_over_Rb
+        vals = {beam.Rb: Rb, beam.Rf: Rf, beam.alpha2: a2, beam.alpha1: a1, beam.E: 2e11, beam.L: 0.02, beam.nu: 0.3,
+                beam.alpha3: np.arcsin(min(1.0, Rb * np.sin(a2) / Rf)),
+                beam.alpha5: a2 - np.sqrt(max(0.0, Rf_over_Rb ** 2 - 1))}
+        for name in one:
+            a = sp.N(one[name].subs(vals))
+            b = sp.N(two[name].subs(vals))
+            assert float(a) == pytest.approx(float(b), rel=1e-12), (name, Rf_over_Rb)
+
+
 def tooth_parameters(z, **kw):
     p = dict(z=z, r_int=0.2 * z * 3e-3 / 2, m=3e-3, alpha0=np.radians(20), ha=1.0, cc=0.25, rho=0.38,
              E=2.068e11, nu=0.3, L=0.016, uf_convention=0, plane_strain=0)

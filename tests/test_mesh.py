@@ -1,0 +1,92 @@
+"""Physics of the healthy TVMS: load sharing, lambda, Table 2, other pairs."""
+import math
+
+import numpy as np
+import pytest
+
+from report import calibration, study as study_mod, thesis_values, tvms
+
+COMPONENTS = ("bending", "shear", "axial", "fillet")
+
+
+def pair_deflections(r):
+    d = []
+    for pair in (1, 2):
+        c = sum(r[f"pair{pair}_{n}_compliance"] for n in COMPONENTS) + r[f"pair{pair}_hertz_compliance"]
+        d.append(c * r[f"pair{pair}_load"])
+    return d
+
+
+@pytest.mark.parametrize("hertz", ["linear", "nonlinear", "thesis"])
+def test_double_contact_pairs_deflect_equally_and_carry_the_load(thesis, hertz):
+    st = thesis.with_overrides([("model.hertz", hertz)])
+    theta = np.linspace(0, tvms.zones(st)["double_zone_rad"] * 0.999, 50)
+    r = tvms.mesh_stiffness(st, theta)
+    assert np.all(r["double_contact"] == 1)
+    np.testing.assert_allclose(r["pair1_load"] + r["pair2_load"], st.line_of_action_load(), rtol=1e-14)
+    d1, d2 = pair_deflections(r)
+    np.testing.assert_allclose(d1, d2, rtol=1e-12)
+    np.testing.assert_allclose(r["stiffness"], st.line_of_action_load() / d1, rtol=1e-12)
+
+
+def test_nonlinear_hertz_shares_differ_from_a_fixed_split(thesis):
+    r = tvms.mesh_stiffness(thesis, [math.radians(0.3)])
+    share = r["pair1_load"][0] / thesis.line_of_action_load()
+    assert abs(share - 0.5) > 0.05          # not a 50/50 guess
+    lin = tvms.mesh_stiffness(thesis.with_overrides([("model.hertz", "linear")]), [math.radians(0.3)])
+    k1, k2 = lin["pair1_stiffness"][0], lin["pair2_stiffness"][0]
+    assert lin["pair1_load"][0] / thesis.line_of_action_load() == pytest.approx(k1 / (k1 + k2), rel=1e-12)
+
+
+def test_table2_within_2_percent(thesis):
+    for point, ref in thesis_values.TABLE2.items():
+        k = calibration.stiffness_at(thesis, ref["angle_deg"])
+        assert k == pytest.approx(ref["proposed_N_per_m"], rel=0.02), point
+
+
+def test_study_lambda_is_the_calibrated_value(thesis):
+    """The thesis study's lambda is what `gearfault calibrate` finds (rounded to 3 decimals)."""
+    assert calibration.calibrate_lambda(thesis) == pytest.approx(thesis["model.lambda"], abs=6e-4)
+
+
+def test_lambda_acts_in_double_contact_only(thesis):
+    soft = thesis.with_overrides([("model.lambda", 0.8)])
+    q, p = (math.radians(thesis_values.TABLE2[k]["angle_deg"]) for k in "QP")
+    a, b = tvms.mesh_stiffness(thesis, [q, p])["stiffness"], tvms.mesh_stiffness(soft, [q, p])["stiffness"]
+    assert b[0] < a[0]
+    assert b[1] == a[1]
+
+
+def test_tvms_repeats_every_mesh_period(thesis):
+    period = tvms.zones(thesis)["mesh_period_rad"]
+    theta = np.linspace(0.001, period - 0.001, 37)
+    k0 = tvms.mesh_stiffness(thesis, theta)["stiffness"]
+    k5 = tvms.mesh_stiffness(thesis, theta + 5 * period)["stiffness"]
+    np.testing.assert_allclose(k0, k5, rtol=1e-9)
+
+
+def test_which_gear_drives_mirrors_the_path_of_contact(thesis):
+    """Swapping the driver reverses the path: k_gear(s) = k_pinion(g_alpha - s) with the same
+    load per pair (linear Hertz makes the equal-load comparison exact)."""
+    lin = thesis.with_overrides([("model.hertz", "linear")])
+    pin = lin.with_overrides([("pair.driving", "pinion"), ("load.driving_torque_Nm", 30.06 * 19 / 48)])
+    g = lin.geometry
+    s = np.linspace(0.0005, g["base_pitch"] - 0.0005, 9)
+    k_gear = tvms.mesh_stiffness(lin, s / g["base_radius2"])["stiffness"]
+    # mirrored position g - s, then shifted into the first mesh period
+    mirrored = (g["contact_path_length"] - s) % g["base_pitch"]
+    k_pin = tvms.mesh_stiffness(pin, mirrored / g["base_radius1"])["stiffness"]
+    np.testing.assert_allclose(k_gear, k_pin, rtol=1e-12)
+
+
+@pytest.mark.parametrize("z1,z2,module_mm", [(18, 30, 2.0), (25, 41, 3.0), (30, 42, 3.175), (40, 80, 5.0),
+                                              (19, 48, 3.2), (50, 120, 1.5), (60, 61, 8.0)])
+def test_other_pairs_give_sensible_stiffness(z1, z2, module_mm):
+    rf = lambda z: module_mm * (z / 2 - 1.25)
+    st = study_mod.load("thesis", [f"pinion.teeth={z1}", f"gear.teeth={z2}", f"pair.module_mm={module_mm}",
+                                   f"pinion.hub_bore_radius_mm={0.5 * rf(z1)}", f"gear.hub_bore_radius_mm={0.5 * rf(z2)}"])
+    s = tvms.summary(st)
+    iso = s["iso6336"]
+    assert s["double_zone_mean_N_per_m"] > 1.3 * s["single_zone_mean_N_per_m"]
+    # ISO c_gamma_alpha is a plausibility band for the PE mean, not a target
+    assert 0.5 < s["mean_N_per_m"] / iso["mesh_stiffness_N_per_m"] < 2.0
