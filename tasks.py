@@ -42,6 +42,6 @@ def report(c, study="thesis", out="out/report"):
 
 @task
 def lint(c):
-    """Byte-compile everything and list repeated code."""
+    """Byte-compile every module (a quick syntax check)."""
     with c.cd(ROOT):
         c.run("python -m compileall -q derive generated report tests tasks.py")

@@ -49,6 +49,6 @@ def components_figure(theta_rad, result):
     ax.set_xlabel("driving-gear rotation from pair engagement (°)")
     ax.set_ylabel("component stiffness of pair 1 (N/m)")
     ax.set_xlim(deg[0], deg[-1])
-    ax.legend(ncol=5, fontsize=8, loc="upper center")
+    ax.legend(ncol=5, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.22), frameon=False)
     ax.grid(alpha=0.3, which="both")
     return _svg(fig)
