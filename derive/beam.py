@@ -65,9 +65,11 @@ def root_segment_bounds():
 
 @dataclass(frozen=True)
 class Section:
-    """Cross-section of the tooth per unit of the integration variable: area and second moment."""
+    """Cross-section of the tooth: area and second moment for bending and shear, and the area
+    carrying the axial load (the same unless a crack removes material from bending only)."""
     area: sp.Expr
     inertia: sp.Expr
+    axial_area: sp.Expr = None
 
 
 def healthy_section(h):
@@ -75,21 +77,21 @@ def healthy_section(h):
     return Section(area=2 * h * L, inertia=sp.Rational(2, 3) * h ** 3 * L)
 
 
-def _integrands(xc, section, E_tooth):
+def compliance_densities(xc, section, E_tooth):
     """Compliance densities per unit x: bending, shear, axial."""
     d, h = contact_point()
     arm = sp.cos(alpha1) * (d - xc) - h * sp.sin(alpha1)
     return {
         "bending": arm ** 2 / (E_tooth * section.inertia),
         "shear": sp.Rational(6, 5) * sp.cos(alpha1) ** 2 / (shear_modulus() * section.area),
-        "axial": sp.sin(alpha1) ** 2 / (E_tooth * section.area),
+        "axial": sp.sin(alpha1) ** 2 / (E_tooth * (section.axial_area if section.axial_area is not None else section.area)),
     }
 
 
 def involute_compliances(lower, upper, section_of=healthy_section, E_tooth=E):
     """1/k over the involute from a = lower (contact, -a1) to a = upper (a2 or a5), each a
     ``sympy.Integral`` in a with dx = R_b (a2 - a) cos(a) da."""
-    dens = _integrands(involute_centre_coordinate(), section_of(involute_half_thickness()), E_tooth)
+    dens = compliance_densities(involute_centre_coordinate(), section_of(involute_half_thickness()), E_tooth)
     return {k: sp.Integral(v * involute_dx(), (alpha, lower, upper)) for k, v in dens.items()}
 
 
@@ -97,7 +99,7 @@ def root_segment_compliances(section_of=healthy_section, E_tooth=E):
     """1/k of the straight root segment (R_f < R_b), an ``Integral`` in x from the base circle
     down to the root circle at constant half thickness R_b sin(a2)."""
     x_root, x_base = root_segment_bounds()
-    dens = _integrands(x, section_of(Rb * sp.sin(alpha2)), E_tooth)
+    dens = compliance_densities(x, section_of(Rb * sp.sin(alpha2)), E_tooth)
     return {k: sp.Integral(v, (x, x_root, x_base)) for k, v in dens.items()}
 
 

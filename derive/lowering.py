@@ -8,14 +8,23 @@
   nodes found that meet 1e-11 on the bending integral). Polynomial
   integrands get the exact order on one panel. With 2 x 14 nodes the bending integral is
   within 1e-11 of an mpmath reference for 12-300 teeth up to tip contact (tests/test_quadrature.py);
+* ``BrokenIntegral`` -> the same sum on each piece between its sorted break points, with the
+  substitution v = a + (b - a)(1 - cos psi)/2 and ``BROKEN_NODES`` Gauss-Legendre nodes in psi
+  per piece, which makes square-root edges (pit boundaries) and end-point clustering smooth;
+* ``RisingRoot`` -> ``ROOT_STEPS`` safeguarded Newton steps from the secant point of the
+  bracket (bisection when a step leaves the bracket);
 * applied undefined functions -> calls of CasADi functions given in ``calls``.
 """
 import casadi as ca
 import numpy as np
 import sympy as sp
 
+from derive.special import BrokenIntegral, RisingRoot
+
 PANELS = (0.0, 0.15, 1.0)
 NODES_PER_PANEL = 14
+BROKEN_NODES = 10
+ROOT_STEPS = 5
 
 _UNARY = {
     sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.asin: ca.asin, sp.acos: ca.acos,
@@ -43,6 +52,16 @@ def gauss_legendre_rule(integrand, var, lower, upper):
     return np.array(nodes), np.array(weights)
 
 
+_FREE = {}
+
+
+def _free_symbols(e):
+    """e.free_symbols, memoised (it is expensive for Integrals)."""
+    if e not in _FREE:
+        _FREE[e] = e.free_symbols
+    return _FREE[e]
+
+
 class Lowering:
     """Walks sympy expressions into SX given a map of symbols to SX and callable functions.
 
@@ -51,11 +70,12 @@ class Lowering:
     first k parameters; the rest are taken from this lowering's own symbols.
     """
 
-    def __init__(self, symbols, calls=None):
+    def __init__(self, symbols, calls=None, parent=None, bound=None):
         self.symbols = dict(symbols)
         self.calls = calls or {}
         self.cache = {}
-        self._call_cache = {}
+        self._call_cache = parent._call_cache if parent is not None else {}
+        self.parent, self.bound = parent, bound
 
     def define(self, symbol, expr):
         """Bind an intermediate symbol to the lowered value of expr."""
@@ -65,6 +85,8 @@ class Lowering:
         e = sp.sympify(e)
         if e in self.cache:
             return self.cache[e]
+        if self.parent is not None and self.bound not in _free_symbols(e):
+            return self.parent(e)
         out = self._lower(e)
         self.cache[e] = out
         return out
@@ -117,6 +139,8 @@ class Lowering:
             for a in e.args[1:]:
                 out = ca.logic_or(out, self(a))
             return out
+        if isinstance(e, sp.ITE):
+            return ca.if_else(self(e.args[0]), self(e.args[1]), self(e.args[2]))
         if isinstance(e, sp.Not):
             return ca.logic_not(self(e.args[0]))
         if type(e) in _RELATIONS:
@@ -135,6 +159,10 @@ class Lowering:
             return _UNARY[e.func](self(e.args[0]))
         if isinstance(e, sp.Integral):
             return self._integral(e)
+        if isinstance(e, BrokenIntegral):
+            return self._broken_integral(e)
+        if isinstance(e, RisingRoot):
+            return self._rising_root(e)
         if isinstance(e, sp.core.function.AppliedUndef):
             return self._call(e)
         raise NotImplementedError(f"no CasADi lowering for {type(e).__name__}: {e}")
@@ -145,11 +173,52 @@ class Lowering:
         nodes, weights = gauss_legendre_rule(e.function, var, lower, upper)
         total = 0
         for t, w in zip(nodes, weights):
-            inner = Lowering({**self.symbols, var: lo + (hi - lo) * float(t)}, self.calls)
-            inner.cache = {k: v for k, v in self.cache.items() if var not in k.free_symbols}
-            inner._call_cache = self._call_cache
-            total = total + float(w) * inner(e.function)
+            total = total + float(w) * self._at(var, lo + (hi - lo) * float(t), e.function)
         return (hi - lo) * total
+
+    def _at(self, var, value, expr):
+        """expr lowered with var bound to value; sub-expressions free of var are lowered (once)
+        by this lowering."""
+        return Lowering({**self.symbols, var: value}, self.calls, parent=self, bound=var)(expr)
+
+    def _broken_integral(self, e):
+        integral, points = e.args
+        (var, lower, upper), = integral.limits
+        lo, hi = self(lower), self(upper)
+        pts = [ca.fmin(ca.fmax(self(p), lo), hi) for p in points]
+        for i in range(len(pts)):                       # sorting network (bubble) on SX
+            for j in range(len(pts) - 1 - i):
+                pts[j], pts[j + 1] = ca.fmin(pts[j], pts[j + 1]), ca.fmax(pts[j], pts[j + 1])
+        edges = [lo, *pts, hi]
+        xg, wg = np.polynomial.legendre.leggauss(BROKEN_NODES)
+        psi, w_psi = np.pi * (xg + 1) / 2, np.pi * wg / 2
+        total = 0
+        for a, b in zip(edges[:-1], edges[1:]):
+            for t, w in zip(psi, w_psi):
+                v = a + (b - a) * float((1 - np.cos(t)) / 2)
+                total = total + float(w * np.sin(t) / 2) * (b - a) * self._at(var, v, integral.function)
+        return total
+
+    def _rising_root(self, e):
+        lam, lower, upper = e.args
+        (var,), body = lam.args
+        u = ca.SX.sym("u")
+        g_u = self._at(var, u, body)
+        extra = [s for s in ca.symvar(g_u) if not ca.is_equal(s, u)]
+        G = ca.Function("rising", [u, *extra], [g_u, ca.jacobian(g_u, u)])
+        lo, hi = self(lower), self(upper)
+        g_lo, _ = G(lo, *extra)
+        g_hi, _ = G(hi, *extra)
+        # start from the secant (regula falsi) point of the bracket, then safeguarded Newton
+        x = ca.if_else(g_hi > g_lo, lo - g_lo * (hi - lo) / (g_hi - g_lo), (lo + hi) / 2)
+        x, a, b = ca.fmin(ca.fmax(x, lo), hi), lo, hi
+        for _ in range(ROOT_STEPS):
+            gx, dgx = G(x, *extra)
+            b = ca.if_else(gx >= 0, x, b)
+            a = ca.if_else(gx >= 0, a, x)
+            step = x - gx / dgx
+            x = ca.if_else(ca.logic_and(step >= a, step <= b), step, (a + b) / 2)
+        return ca.if_else(g_lo >= 0, lo, ca.if_else(g_hi < 0, hi, x))
 
     def _call(self, e):
         fn, index, params = self.calls[e.func]

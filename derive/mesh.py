@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from derive import beam, foundation, geometry, hertz
+from derive import beam, compound, crack, foundation, geometry, hertz, pitting
+from derive.special import BrokenIntegral, RisingRoot
 from derive.symbols import sym
 
 # per-tooth symbols
@@ -82,17 +83,94 @@ def tooth_definitions():
     ])
 
 
-def tooth_model():
-    """Bending, shear, axial (derive.beam) and fillet-foundation (derive.foundation) compliance
-    of one tooth loaded at load angle alpha_1."""
-    E_tooth = sp.Piecewise((E / (1 - nu ** 2), ps > sp.Rational(1, 2)), (E, True))
-    outs = OrderedDict(beam.tooth_compliances(E_tooth=E_tooth))
+def _foundation(S_f_factor=1):
+    """Sainsot compliance of a tooth at load angle alpha_1, its root arc scaled by S_f_factor."""
     d, h = beam.contact_point()
     x_root = sp.Piecewise((Rf * sp.cos(alpha3), Rf < Rb), (beam.involute_centre_coordinate(alpha5), True))
     r_contact = Rb * sp.sqrt(1 + (alpha1 + alpha2) ** 2)
     u_f = foundation.load_line_offset(d, h, x_root, r_contact, Rf, uf)
-    outs["fillet"] = foundation.foundation_compliance(u_f, 2 * Rf * theta_f, Rf / r_int, theta_f)
+    return foundation.foundation_compliance(u_f, 2 * Rf * theta_f * S_f_factor, Rf / r_int, theta_f)
+
+
+def _tooth_modulus():
+    """E in the tooth terms: E (plane stress) or E/(1 - nu^2) (plane strain)."""
+    return sp.Piecewise((E / (1 - nu ** 2), ps > sp.Rational(1, 2)), (E, True))
+
+
+def tooth_model():
+    """Bending, shear, axial (derive.beam) and fillet-foundation (derive.foundation) compliance
+    of one healthy tooth loaded at load angle alpha_1."""
+    outs = OrderedDict(beam.tooth_compliances(E_tooth=_tooth_modulus()))
+    outs["fillet"] = _foundation()
     return Model("tooth_compliance", alpha1, TOOTH_PARAMETERS, tooth_definitions(), outs)
+
+
+q, upsilon, h_c, h_q = sym("q"), sym("upsilon"), sym("h_c"), sym("h_q")
+cq, cr, cf, fm = sym("crack_convention"), sym("crack_rule"), sym("crack_fillet"), sym("fault_member")
+ROWS = [pitting.row_symbols(k + 1) for k in range(pitting.ROWS)]
+#: fault parameters masked per tooth by the mesh model (crack length, pit counts) ...
+FAULT_OWN = OrderedDict([("q", q)] + [(f"pit{k + 1}_count", row[3]) for k, row in enumerate(ROWS)])
+#: ... and those shared by every tooth.
+FAULT_SHARED = OrderedDict(
+    [("upsilon", upsilon), ("crack_convention", cq), ("crack_rule", cr), ("crack_fillet", cf)]
+    + [(f"pit{k + 1}_{what}", v) for k, row in enumerate(ROWS) for what, v in zip(("arc", "radius", "depth"), row[:3])])
+FAULTY_TOOTH_PARAMETERS = OrderedDict(
+    [("z", z), ("r_int", r_int)] + list(FAULT_OWN.items())
+    + [(k, v) for k, v in TOOTH_PARAMETERS.items() if k not in ("z", "r_int")] + list(FAULT_SHARED.items()))
+FAULTY_OUTPUTS = COMPONENTS + ("contact_lost_width",)
+FAULTY_TOOTH_FUNCTIONS = {name: sp.Function(f"cf_{name}") for name in FAULTY_OUTPUTS}
+
+
+def faulty_tooth_model():
+    """Compliance of a tooth with a root crack (derive.crack) and pit rows (derive.pitting) whose
+    sections follow derive.compound; q = 0 and no pits give the healthy tooth. Outputs also the
+    width the pits take from the contact line at the contact point (for Hertz)."""
+    defs = tooth_definitions()
+    defs[h_c] = crack.start_half_thickness(Rf, alpha5, beam.involute_half_thickness)
+    defs[h_q] = crack.tip_offset(q, upsilon, cq)
+    a = beam.alpha
+    lo = -alpha1
+    a_end = sp.Piecewise((alpha2, Rf < Rb), (alpha5, True))
+    hx, xx = beam.involute_half_thickness(a), beam.involute_centre_coordinate(a)
+    x_root = sp.Piecewise((Rf * sp.cos(alpha3), Rf < Rb), (beam.involute_centre_coordinate(alpha5), True))
+    tip_side = sp.Max(lo, 0)                       # h_x increases with alpha up to alpha = 0
+    split_mohammed = RisingRoot(sp.Lambda(a, hx - h_q), lo, tip_side)
+    split_wu = sp.Piecewise((a_end, Rf < Rb),
+                            (RisingRoot(sp.Lambda(a, x_root + q * sp.cos(upsilon) - xx), lo, a_end), True))
+    a_split, a_c = sp.symbols("alpha_{cr} alpha_{hc}", real=True)
+    defs[a_split] = sp.Piecewise((split_mohammed, sp.Lt(cr, sp.Rational(1, 2))), (split_wu, True))
+    defs[a_c] = RisingRoot(sp.Lambda(a, hx - h_c), lo, tip_side)
+    # the crack removes the band k q thick below the flank's crack-start level; where the involute
+    # is thicker than at the crack start (h_x > h_c) the band follows the flank (h_q + h_x - h_c)
+    cracked_top = sp.Min(hx, h_q + sp.Max(hx - h_c, 0))
+    top = sp.Piecewise((cracked_top, a >= a_split), (hx, True))
+    lost = [pitting.lost_width(a, S, r, n) for S, r, _, n in ROWS]
+    depth = sp.Piecewise(*[(row[2], w > 0) for row, w in zip(ROWS[:-1], lost[:-1])], (ROWS[-1][2], True))
+    A, I = compound.section(hx, top, sum(lost), depth)
+    A_axial, _ = compound.section(hx, hx, sum(lost), depth)
+    breaks = [a_split, a_c]
+    for S, r, hp, n in ROWS:
+        breaks += list(pitting.band(S, r))
+        breaks.append(RisingRoot(sp.Lambda(a, hx - h_q - hp), lo, tip_side))
+    E_tooth = _tooth_modulus()
+    dens = beam.compliance_densities(xx, beam.Section(A, I, A_axial), E_tooth)
+    healthy = beam.compliance_densities(xx, beam.healthy_section(hx), E_tooth)
+    seg_h = Rb * sp.sin(alpha2)                   # the straight root segment (R_f < R_b)
+    seg_A, seg_I = compound.section(seg_h, sp.Min(seg_h, h_q), 0, 0)
+    seg_dens = beam.compliance_densities(beam.x, beam.Section(seg_A, seg_I, 2 * seg_h * L), E_tooth)
+    x0, x1 = beam.root_segment_bounds()
+    outs = OrderedDict()
+    for name in ("bending", "shear", "axial"):
+        # the healthy involute integral plus the fault's change of it, which is split at the
+        # kinks and pit edges (int f = int f_healthy + int (f - f_healthy), exactly)
+        involute = sp.Integral(healthy[name] * beam.involute_dx(a), (a, lo, a_end))
+        change = BrokenIntegral(sp.Integral((dens[name] - healthy[name]) * beam.involute_dx(a), (a, lo, a_end)),
+                                sp.Tuple(*breaks))
+        segment = sp.Integral(seg_dens[name], (beam.x, x0, x1))
+        outs[name] = involute + change + sp.Piecewise((segment, Rf < Rb), (0, True))
+    outs["fillet"] = _foundation(crack.ligament_ratio(h_q, cf))
+    outs["contact_lost_width"] = sum(pitting.lost_width(lo, S, r, n) for S, r, _, n in ROWS)
+    return Model("faulty_tooth_compliance", alpha1, FAULTY_TOOTH_PARAMETERS, defs, outs)
 
 
 def _pair(s_pos):
@@ -101,39 +179,74 @@ def _pair(s_pos):
     return geometry.load_angle(l1, z1, alpha0), geometry.load_angle(l2, z2, alpha0)
 
 
-def _tooth_sum(a_pinion, a_gear, fillet_factor):
-    """Tooth-side compliance of a pair: both teeth, fillet term scaled by fillet_factor."""
-    total = 0
+def _healthy(a_pinion, a_gear):
+    """Component compliances (dict) of a healthy pinion tooth plus a healthy gear tooth."""
+    return {n: f(a_pinion, z1, r_int1) + f(a_gear, z2, r_int2) for n, f in TOOTH_FUNCTIONS.items()}
+
+
+def _faulty_pairs(a1p, a1g, a2p, a2g, in_pair1, in_pair2):
+    """Component compliances of both pairs and the pits' share of each contact line when one
+    tooth of the fault member (fm) carries the fault. The fault member's tooth that is the faulty
+    one (if either) goes through the faulty-tooth function, the other through the healthy one."""
+    pick = lambda gear_value, pinion_value: sp.Piecewise((gear_value, fm > sp.Rational(1, 2)), (pinion_value, True))
+    z_f, r_f, z_o, r_o = pick(z2, z1), pick(r_int2, r_int1), pick(z1, z2), pick(r_int1, r_int2)
+    a1f, a2f, a1o, a2o = pick(a1g, a1p), pick(a2g, a2p), pick(a1p, a1g), pick(a2p, a2g)
+    second = in_pair2 > sp.Rational(1, 2)
+    a_faulty = sp.Piecewise((a2f, second), (a1f, True))
+    a_other = sp.Piecewise((a1f, second), (a2f, True))
+    mask = sp.Max(in_pair1, in_pair2)
+    own = [mask * v for v in FAULT_OWN.values()]
+    pairs = {1: {}, 2: {}}
     for name, fn in TOOTH_FUNCTIONS.items():
-        factor = fillet_factor if name == "fillet" else 1
-        total += factor * (fn(a_pinion, z1, r_int1) + fn(a_gear, z2, r_int2))
-    return total
+        faulty = FAULTY_TOOTH_FUNCTIONS[name](a_faulty, z_f, r_f, *own)
+        healthy = fn(a_other, z_f, r_f)
+        pairs[1][name] = sp.Piecewise((healthy, second), (faulty, True)) + fn(a1o, z_o, r_o)
+        pairs[2][name] = sp.Piecewise((faulty, second), (healthy, True)) + fn(a2o, z_o, r_o)
+    lost = FAULTY_TOOTH_FUNCTIONS["contact_lost_width"](a_faulty, z_f, r_f, *own)
+    return pairs, {1: lost * in_pair1, 2: lost * in_pair2}
 
 
-def mesh_model():
-    """TVMS at the driving-gear rotation theta (one mesh period, repeated)."""
+def mesh_model(faulty=False):
+    """TVMS at the driving-gear rotation theta: healthy (one mesh period, repeated), or with one
+    faulty tooth (tooth 0 of the fault member, engaging at theta = 0, every revolution of its
+    member)."""
     z_drv = sp.Piecewise((z2, drv > sp.Rational(1, 2)), (z1, True))
     period = 2 * sp.pi / z_drv
     pb = geometry.base_pitch(m, alpha0)
     g_alpha = geometry.contact_path_length(z1, z2, m, alpha0, ha)
-    s, double = sym("s"), sp.Symbol("n_2", real=True)
+    s, double, cycle = sym("s"), sp.Symbol("n_2", real=True), sp.Symbol("n_c", real=True)
     a1p, a1g, a2p, a2g = sp.symbols("alpha_1^{p1} alpha_1^{g1} alpha_1^{p2} alpha_1^{g2}", real=True)
-    C1, C2, b, p = sp.symbols("C_1 C_2 b_h p_h", positive=True)
+    C1, C2, b1, b2, p = sp.symbols("C_1 C_2 b_1 b_2 p_h", positive=True)
     defs = OrderedDict()
     # angles within 1e-9 of a period below a period boundary count as the boundary (engagement)
-    cycles = sp.floor(theta / period + sp.Rational(1, 10 ** 9))
-    defs[s] = geometry.base_radius(z_drv, m, alpha0) * sp.Max(theta - period * cycles, 0)
+    defs[cycle] = sp.floor(theta / period + sp.Rational(1, 10 ** 9))
+    defs[s] = geometry.base_radius(z_drv, m, alpha0) * sp.Max(theta - period * cycle, 0)
     defs[double] = sp.Piecewise((1, s + pb <= g_alpha), (0, True))
     defs[a1p], defs[a1g] = _pair(s)
     defs[a2p], defs[a2g] = _pair(sp.Min(s + pb, g_alpha))
     factor = foundation.double_contact_factor(double)
-    defs[C1], defs[C2] = _tooth_sum(a1p, a1g, factor), _tooth_sum(a2p, a2g, factor)
-    defs[b], defs[p] = hertz.deflection_law(hz)
+    lost = {1: 0, 2: 0}
+    if faulty:
+        f1, f2 = sp.symbols("f_1 f_2", real=True)
+        z_f = sp.Piecewise((z2, fm > sp.Rational(1, 2)), (z1, True))
+        tooth_index = lambda c: c - z_f * sp.floor(c / z_f)          # which tooth of the fault member
+        defs[f1] = sp.Piecewise((1, sp.Lt(tooth_index(cycle), sp.Rational(1, 2))), (0, True))
+        defs[f2] = sp.Piecewise((1, sp.And(sp.Lt(tooth_index(cycle - 1), sp.Rational(1, 2)),
+                                           double > sp.Rational(1, 2))), (0, True))
+        comps, lost = _faulty_pairs(a1p, a1g, a2p, a2g, f1, f2)
+        calls = {"tooth_compliance": TOOTH_FUNCTIONS, "faulty_tooth_compliance": FAULTY_TOOTH_FUNCTIONS}
+    else:
+        comps = {1: _healthy(a1p, a1g), 2: _healthy(a2p, a2g)}
+        calls = {"tooth_compliance": TOOTH_FUNCTIONS}
+    tooth_sum = lambda c: c["bending"] + c["shear"] + c["axial"] + factor * c["fillet"]
+    defs[C1], defs[C2] = tooth_sum(comps[1]), tooth_sum(comps[2])
+    defs[b1], defs[p] = hertz.deflection_law(hz, L - lost[1])
+    defs[b2], _ = hertz.deflection_law(hz, L - lost[2])
     F1 = sym("Fi")
     F2 = F - F1
-    residual = C1 * F1 + b * F1 ** p - (C2 * F2 + b * F2 ** p)
+    residual = C1 * F1 + b1 * F1 ** p - (C2 * F2 + b2 * F2 ** p)
     share1 = sp.Piecewise((F1, double > sp.Rational(1, 2)), (F, True))
-    delta = C1 * share1 + b * share1 ** p
+    delta = C1 * share1 + b1 * share1 ** p
     outs = OrderedDict()
     outs["stiffness"] = F / delta
     outs["pair1_stiffness"] = share1 / delta
@@ -144,14 +257,22 @@ def mesh_model():
     outs["path_position"] = s
     outs["alpha1_pinion_pair1"], outs["alpha1_gear_pair1"] = a1p, a1g
     outs["alpha1_pinion_pair2"], outs["alpha1_gear_pair2"] = a2p, a2g
-    for pair, (ap, ag, load) in {1: (a1p, a1g, share1), 2: (a2p, a2g, F - share1)}.items():
-        for name, fn in TOOTH_FUNCTIONS.items():
-            k = factor if name == "fillet" else 1
-            outs[f"pair{pair}_{name}_compliance"] = k * (fn(ap, z1, r_int1) + fn(ag, z2, r_int2))
+    for pair, load, b in ((1, share1, b1), (2, F - share1, b2)):
+        for name in COMPONENTS:
+            outs[f"pair{pair}_{name}_compliance"] = (factor if name == "fillet" else 1) * comps[pair][name]
         outs[f"pair{pair}_hertz_compliance"] = b * sp.Max(load, F * sp.Rational(1, 10**6)) ** (p - 1)
-    return Model("mesh_stiffness", theta, MESH_PARAMETERS, defs, outs,
-                 unknown=F1, residual=residual, bracket=(0, F), guess=F * C2 / (C1 + C2),
-                 calls={"tooth_compliance": TOOTH_FUNCTIONS})
+    if faulty:
+        outs["fault_in_pair1"], outs["fault_in_pair2"] = f1, f2
+        outs["contact_width_pair1"], outs["contact_width_pair2"] = L - lost[1], L - lost[2]
+    params = MESH_PARAMETERS if not faulty else OrderedDict(
+        list(MESH_PARAMETERS.items()) + [("fault_member", fm)] + list(FAULT_OWN.items()) + list(FAULT_SHARED.items()))
+    return Model("faulty_mesh_stiffness" if faulty else "mesh_stiffness", theta, params, defs, outs,
+                 unknown=F1, residual=residual, bracket=(0, F), guess=F * C2 / (C1 + C2), calls=calls)
+
+
+def faulty_mesh_model():
+    """mesh_model with one faulty tooth."""
+    return mesh_model(faulty=True)
 
 
 def geometry_model():
@@ -184,4 +305,4 @@ def geometry_model():
     return Model("pair_geometry", None, MESH_PARAMETERS, OrderedDict(), outs)
 
 
-MODELS = (tooth_model, mesh_model, geometry_model)
+MODELS = (tooth_model, faulty_tooth_model, mesh_model, faulty_mesh_model, geometry_model)

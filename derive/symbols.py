@@ -38,15 +38,26 @@ _TABLE = {
     "Fi": ("F_i", "N", "load carried by tooth pair i"),
     "lam": (r"\lambda", "1", "fillet-foundation correction in double contact"),
     "s": ("s", "m", "position along the path of contact, from where a pair engages"),
+    # faults
+    "q": ("q", "m", "crack length (or depth, by convention)"),
+    "upsilon": (r"\upsilon", "rad", "crack angle to the tooth centre line"),
+    "h_c": ("h_c", "m", "half thickness at the root end of the profile, where the crack starts"),
+    "h_q": ("h_q", "m", "offset of the crack tip from the centre line"),
+    "mask": (r"\mu_f", "1", "1 for the faulty tooth, 0 for a healthy one"),
     # option codes (integers carried as reals into generated code)
     "driving": (r"\mathrm{drv}", "1", "1 when the gear drives, 0 when the pinion drives"),
     "hertz_form": (r"\mathrm{hz}", "1", "Hertz form code (derive.hertz.FORMS)"),
     "uf_convention": (r"\mathrm{uf}", "1", "u_f convention code (derive.foundation.UF_CONVENTIONS)"),
     "plane_strain": (r"\mathrm{ps}", "1", "1 for plane strain E/(1-nu^2) in the tooth terms, 0 for plane stress"),
+    "crack_convention": (r"\mathrm{cq}", "1", "crack length convention code (derive.crack.CRACK_CONVENTIONS)"),
+    "crack_rule": (r"\mathrm{cr}", "1", "cracked-section rule code (derive.crack.CRACK_RULES)"),
+    "crack_fillet": (r"\mathrm{cf}", "1", "crack effect on the foundation code (derive.crack.FILLET_EFFECTS)"),
+    "fault_member": (r"\mathrm{fm}", "1", "1 when the gear carries the fault, 0 for the pinion"),
 }
 
 
-_SIGNED = {"alpha1", "alpha", "alpha5", "theta", "s", "driving", "hertz_form", "uf_convention", "plane_strain"}
+_SIGNED = {"alpha1", "alpha", "alpha5", "theta", "s", "driving", "hertz_form", "uf_convention", "plane_strain",
+           "q", "h_q", "mask", "crack_convention", "crack_rule", "crack_fillet", "fault_member"}
 
 
 def sym(name):

@@ -11,18 +11,42 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from derive import mesh
+from derive.special import BrokenIntegral, RisingRoot
 
 _ids = itertools.count()
 
 
-def _quad_function(integral):
+def _quad_function(integral, points=()):
+    """(arguments, value function) of an Integral by quad, split at the given break points."""
     (var, lower, upper), = integral.limits
-    args = sorted(integral.free_symbols, key=str)
+    args = sorted(integral.free_symbols | set().union(*[sp.sympify(p).free_symbols for p in points]), key=str)
     f = sp.lambdify([var, *args], integral.function, "math")
     lo, hi = (sp.lambdify(args, b, "math") for b in (lower, upper))
+    pts = [compile_expression(sp.sympify(p), args) for p in points]
 
     def value(*vals):
-        return quad(f, lo(*vals), hi(*vals), args=vals, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+        a, b = lo(*vals), hi(*vals)
+        edges = sorted({min(max(p(*vals), a), b) for p in pts} | {a, b})
+        return sum(quad(f, u, v, args=vals, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+                   for u, v in zip(edges[:-1], edges[1:]) if v > u)
+    return args, value
+
+
+def _rising_root_function(node):
+    """(arguments, value function) of a RisingRoot by brentq."""
+    lam, lower, upper = node.args
+    (var,), body = lam.args
+    args = sorted(node.free_symbols, key=str)
+    g = compile_expression(body, [var, *args])
+    lo, hi = (compile_expression(sp.sympify(b), args) for b in (lower, upper))
+
+    def value(*vals):
+        a, b = lo(*vals), hi(*vals)
+        if g(a, *vals) >= 0:
+            return a
+        if g(b, *vals) < 0:
+            return b
+        return brentq(lambda v: g(v, *vals), a, b, xtol=1e-15, rtol=1e-15)
     return args, value
 
 
@@ -31,12 +55,21 @@ def compile_expression(expr, symbols, functions=None):
     undefined functions taken from ``functions`` (name -> callable)."""
     namespace = dict(functions or {})
 
-    def swap(integral):
-        args, value = _quad_function(integral)
+    def swap(node):
+        if isinstance(node, BrokenIntegral):
+            args, value = _quad_function(node.args[0], node.args[1])
+        elif isinstance(node, RisingRoot):
+            args, value = _rising_root_function(node)
+        else:
+            args, value = _quad_function(node)
         name = f"quad_{next(_ids)}"
         namespace[name] = value
         return sp.Function(name)(*args)
-    replaced = expr.replace(lambda e: isinstance(e, sp.Integral), swap)
+    def walk(e):                                  # top down: a BrokenIntegral before its Integral
+        if isinstance(e, (BrokenIntegral, RisingRoot, sp.Integral)):
+            return swap(e)
+        return e.func(*[walk(a) for a in e.args]) if e.args else e
+    replaced = walk(expr)
     return sp.lambdify(symbols, replaced, [namespace, "math"])
 
 

@@ -48,8 +48,9 @@ def test_tooth_compliance_equals_the_sympy_model(reference, rng):
                      E=2.068e11, nu=0.3, L=0.016, uf_convention=float(rng.integers(0, 3)), plane_strain=float(rng.integers(0, 2)))
         p = np.array([named[n] for n in names])
         a2 = math.pi / (2 * z) + math.tan(math.radians(20)) - math.radians(20)
-        rb, ra = z / 2 * math.cos(math.radians(20)), z / 2 + 1
-        a1 = rng.uniform(0.0, math.sqrt(ra ** 2 - rb ** 2) / rb - a2, 4)
+        rb, ra, rf = z / 2 * math.cos(math.radians(20)), z / 2 + 1, z / 2 - 1.25
+        lowest = math.sqrt(max(rf ** 2 - rb ** 2, 0.0)) / rb - a2      # contact on the root circle
+        a1 = rng.uniform(max(lowest, 0.0), math.sqrt(ra ** 2 - rb ** 2) / rb - a2, 4)
         ours = generated.evaluate("tooth_compliance", a1, p)
         ref = np.array([reference["tooth_compliance"](a, p) for a in a1])
         assert rel_err(ours, ref) < TOL, (z, a1)
