@@ -117,7 +117,7 @@ FAULT_SHARED = OrderedDict(
 FAULTY_TOOTH_PARAMETERS = OrderedDict(
     [("z", z), ("r_int", r_int)] + list(FAULT_OWN.items())
     + [(k, v) for k, v in TOOTH_PARAMETERS.items() if k not in ("z", "r_int")] + list(FAULT_SHARED.items()))
-FAULTY_OUTPUTS = COMPONENTS + ("contact_lost_width",)
+FAULTY_OUTPUTS = COMPONENTS + ("contact_lost_width",) + tuple(f"crack_pit_angle{k + 1}" for k in range(pitting.ROWS))
 FAULTY_TOOTH_FUNCTIONS = {name: sp.Function(f"cf_{name}") for name in FAULTY_OUTPUTS}
 
 
@@ -149,9 +149,12 @@ def faulty_tooth_model():
     A, I = compound.section(hx, top, sum(lost), depth)
     A_axial, _ = compound.section(hx, hx, sum(lost), depth)
     breaks = [a_split, a_c]
+    a_p = []
     for S, r, hp, n in ROWS:
         breaks += list(pitting.band(S, r))
-        breaks.append(RisingRoot(sp.Lambda(a, hx - h_q - hp), lo, tip_side))
+        # a_p: where the crack-tip plane meets the pit-bottom plane, h_x(alpha) = h_q + h_p
+        a_p.append(RisingRoot(sp.Lambda(a, hx - h_q - hp), lo, tip_side))
+        breaks.append(a_p[-1])
     E_tooth = _tooth_modulus()
     dens = beam.compliance_densities(xx, beam.Section(A, I, A_axial), E_tooth)
     healthy = beam.compliance_densities(xx, beam.healthy_section(hx), E_tooth)
@@ -170,6 +173,8 @@ def faulty_tooth_model():
         outs[name] = involute + change + sp.Piecewise((segment, Rf < Rb), (0, True))
     outs["fillet"] = _foundation(crack.ligament_ratio(h_q, cf))
     outs["contact_lost_width"] = sum(pitting.lost_width(lo, S, r, n) for S, r, _, n in ROWS)
+    for k, angle in enumerate(a_p):
+        outs[f"crack_pit_angle{k + 1}"] = -angle     # the thesis's a_p: positive toward the tip
     return Model("faulty_tooth_compliance", alpha1, FAULTY_TOOTH_PARAMETERS, defs, outs)
 
 
@@ -291,8 +296,18 @@ def geometry_model():
         outs[f"h_f{i}"] = geometry.root_radius(zi, m, ha, cc) / ri
         # normalised tooth thickness at the tip: (alpha1 + alpha2) cos(alpha1) - sin(alpha1) > 0
         a1_tip = geometry.tip_reach(zi, m, alpha0, ha) / geometry.base_radius(zi, m, alpha0) - geometry.half_tooth_angle_base(zi, alpha0)
-        outs[f"tip_thickness{i}"] = 2 * geometry.base_radius(zi, m, alpha0) * (
-            (a1_tip + geometry.half_tooth_angle_base(zi, alpha0)) * sp.cos(a1_tip) - sp.sin(a1_tip))
+        rb_i, a2_i = geometry.base_radius(zi, m, alpha0), geometry.half_tooth_angle_base(zi, alpha0)
+        outs[f"tip_thickness{i}"] = 2 * rb_i * ((a1_tip + a2_i) * sp.cos(a1_tip) - sp.sin(a1_tip))
+        rf_i = geometry.root_radius(zi, m, ha, cc)
+        a5_i = a2_i - sp.sqrt(sp.Max((rf_i / rb_i) ** 2 - 1, 0))
+        outs[f"root_half_thickness{i}"] = sp.Piecewise(
+            (rb_i * sp.sin(a2_i), rf_i < rb_i), (rb_i * (sp.sin(a5_i) + (a2_i - a5_i) * sp.cos(a5_i)), True))
+        # involute arc lengths from the base circle, S = l^2 / (2 R_b) for roll distance l
+        other = z2 if i == 1 else z1
+        lowest = geometry.line_of_action_length(z1, z2, m, alpha0) - geometry.tip_reach(other, m, alpha0, ha)
+        outs[f"lowest_contact_arc{i}"] = lowest ** 2 / (2 * rb_i)
+        outs[f"tip_arc{i}"] = geometry.tip_reach(zi, m, alpha0, ha) ** 2 / (2 * rb_i)
+        outs[f"pitch_arc{i}"] = rb_i * sp.tan(alpha0) ** 2 / 2
     outs["contact_ratio"] = g_alpha / pb
     outs["contact_path_length"] = g_alpha
     outs["base_pitch"] = pb
@@ -305,4 +320,15 @@ def geometry_model():
     return Model("pair_geometry", None, MESH_PARAMETERS, OrderedDict(), outs)
 
 
-MODELS = (tooth_model, faulty_tooth_model, mesh_model, faulty_mesh_model, geometry_model)
+def flank_model():
+    """The involute flank point at arc length S from the base circle (derive.pitting): its
+    involute parameter, half thickness and radius, for placing and checking pits."""
+    S = sp.Symbol("S", real=True)
+    a = pitting.parameter_at_arc(S)
+    outs = OrderedDict([("alpha", a), ("half_thickness", beam.involute_half_thickness(a)),
+                        ("radius", Rb * sp.sqrt(1 + (alpha2 - a) ** 2))])
+    defs = OrderedDict((k, v) for k, v in tooth_definitions().items() if k in (Rb, alpha2))
+    return Model("flank_point", S, TOOTH_PARAMETERS, defs, outs)
+
+
+MODELS = (flank_model, tooth_model, faulty_tooth_model, mesh_model, faulty_mesh_model, geometry_model)

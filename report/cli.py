@@ -36,6 +36,9 @@ def _parser():
     t.add_argument("--at-deg", nargs="+", type=float, metavar="A",
                    help="driving-gear rotation angles (deg) from the engagement of a tooth pair, as the thesis's Q and P")
     t.add_argument("--points", type=int, help="evenly spaced samples over one revolution of the driving gear")
+    t.add_argument("--crack", type=float, metavar="PCT", help="crack length, percent of fault.crack_max, in (0, 100]")
+    t.add_argument("--crack-mm", type=float, metavar="MM", help="crack length in mm")
+    t.add_argument("--pitting", choices=("none", "slight", "moderate", "severe"), help="thesis pitting layout")
     t.add_argument("--json", action="store_true", help="print one JSON object")
     c = sub.add_parser("calibrate", help="calibrate model.lambda against the thesis's Table 2 Q point")
     _common(c)
@@ -43,6 +46,24 @@ def _parser():
     _common(r)
     r.add_argument("--out", default="out/report", help="output directory (replaced only when the build succeeds)")
     return ap
+
+
+def fault_overrides(args):
+    """--crack / --crack-mm / --pitting as study overrides (checked here for their own range)."""
+    out = []
+    if args.crack is not None:
+        if not 0 < args.crack <= 100:
+            raise study_mod.StudyError(f"--crack = {args.crack:g}: must be a percentage in (0, 100]")
+        out += [("fault.crack_percent", args.crack), ("fault.crack_mm", 0.0)]
+    if args.crack_mm is not None:
+        if args.crack is not None:
+            raise study_mod.StudyError("--crack and --crack-mm: give one of them")
+        if not args.crack_mm > 0:
+            raise study_mod.StudyError(f"--crack-mm = {args.crack_mm:g}: must be > 0")
+        out += [("fault.crack_mm", args.crack_mm), ("fault.crack_percent", 0.0)]
+    if args.pitting is not None:
+        out.append(("fault.pitting", args.pitting))
+    return out
 
 
 def _tvms(args, st):
@@ -67,6 +88,7 @@ def _tvms(args, st):
             "zones": tvms.zones(st),
             "summary": summ,
             "warnings": warnings_seen,
+            "fault": st.fault.describe() if st.fault.any else None,
         }
         print(json.dumps(out, indent=1))
         return
@@ -75,6 +97,9 @@ def _tvms(args, st):
     print(f"{'angle (deg)':>12} {'k (1e8 N/m)':>12} {'zone':>7} {'F1 (N)':>9} {'F2 (N)':>9}")
     for a, k, d, f1, f2 in zip(degs, r["stiffness"], r["double_contact"], r["pair1_load"], r["pair2_load"]):
         print(f"{a:12.4f} {k / 1e8:12.5f} {'double' if d > 0.5 else 'single':>7} {f1:9.2f} {f2:9.2f}")
+    if st.fault.any:
+        f = st.fault.describe()
+        print(f"fault on the {f['member']}'s tooth 0 (engages at 0 deg): crack {f['crack_mm']:.3f} mm, {f['pits']} pits")
     iso = summ["iso6336"]
     print(f"mesh period mean {summ['mean_N_per_m'] / 1e8:.4f}, single-zone mean {summ['single_zone_mean_N_per_m'] / 1e8:.4f}, "
           f"min {summ['min_N_per_m'] / 1e8:.4f}, max {summ['max_N_per_m'] / 1e8:.4f} (1e8 N/m)")
@@ -107,7 +132,8 @@ def main(argv=None):
     args = _parser().parse_args(argv)
     warnings.formatwarning = _format_warning
     try:
-        st = study_mod.load(args.study, args.overrides)
+        extra = fault_overrides(args) if args.command == "tvms" else []
+        st = study_mod.load(args.study, list(args.overrides) + extra)
         {"tvms": _tvms, "calibrate": _calibrate, "report": _report}[args.command](args, st)
     except (study_mod.StudyError, ValueError, ArithmeticError) as err:
         print(f"gearfault: error: {err}", file=sys.stderr)

@@ -30,8 +30,11 @@ class Key:
     low_open: bool = False
     high_open: bool = False
     choices: tuple = ()
+    default: object = None
 
     def allowed(self):
+        if self.kind == "pits":
+            return "a list of tables {profile_mm, face_mm, diameter_mm, depth_mm}"
         if self.kind == "choice":
             return "one of " + ", ".join(f'"{c}"' for c in self.choices)
         lo = "-inf" if self.low is None else f"{self.low:g}"
@@ -40,6 +43,8 @@ class Key:
         return f"{kind} in {'(' if self.low_open or self.low is None else '['}{lo}, {hi}{')' if self.high_open or self.high is None else ']'}"
 
     def check(self, name, value):
+        if self.kind == "pits":
+            return _check_pits(name, value)
         if self.kind == "choice":
             if value not in self.choices:
                 raise StudyError(f"{name} = {value!r}: must be {self.allowed()}")
@@ -56,8 +61,27 @@ class Key:
         return v
 
 
-def _pos(doc, high=None):
-    return Key("float", doc, low=0.0, low_open=True, high=high)
+def _pos(doc, high=None, default=None):
+    return Key("float", doc, low=0.0, low_open=True, high=high, default=default)
+
+
+PIT_FIELDS = ("profile_mm", "face_mm", "diameter_mm", "depth_mm")
+
+
+def _check_pits(name, value):
+    if not isinstance(value, list):
+        raise StudyError(f"{name}: must be a list of tables {{{', '.join(PIT_FIELDS)}}} ([[fault.pits]] in TOML)")
+    pits = []
+    for i, pit in enumerate(value):
+        if not isinstance(pit, dict) or set(pit) != set(PIT_FIELDS):
+            raise StudyError(f"{name}[{i}]: must have exactly the fields {', '.join(PIT_FIELDS)}")
+        for field in PIT_FIELDS:
+            v = pit[field]
+            positive = field in ("diameter_mm", "depth_mm")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (positive and v <= 0):
+                raise StudyError(f"{name}[{i}].{field} = {v!r}: must be a {'positive number' if positive else 'number'}")
+        pits.append({f: float(pit[f]) for f in PIT_FIELDS})
+    return pits
 
 
 #: Every study key, its kind, range and meaning (the README's key table is made from this).
@@ -80,10 +104,27 @@ KEYS = {
     "model.fillet_uf": Key("choice", "u_f of the Sainsot foundation term: centreline (load line meets the centre line), contact (contact point height), radial", choices=("centreline", "contact", "radial")),
     "model.plane": Key("choice", "plane stress (E) or plane strain (E/(1-nu^2)) in the tooth bending and axial terms", choices=("stress", "strain")),
     "model.lambda": Key("float", "fillet-foundation correction lambda in double contact (thesis §2.2); 1 = classical", low=0.0, high=2.0, low_open=True),
+    "fault.gear": Key("choice", "member whose tooth 0 carries the fault", choices=("pinion", "gear"), default="pinion"),
+    "fault.crack_percent": Key("float", "crack length as a percentage of fault.crack_max (0: no crack)", low=0.0, high=100.0, default=0.0),
+    "fault.crack_mm": Key("float", "crack length in mm (0: use fault.crack_percent)", low=0.0, default=0.0),
+    "fault.crack_angle_deg": Key("float", "crack angle to the tooth centre line", low=0.0, high=90.0, low_open=True, high_open=True, default=45.0),
+    "fault.crack_convention": Key("choice", "length: h_q = h_c - q sin(angle) (literature); depth: h_q = h_c - q (reproduces Table 3)", choices=("length", "depth"), default="length"),
+    "fault.crack_rule": Key("choice", "cracked sections: mohammed (h_x > h_q) or wu (below the crack start)", choices=("mohammed", "wu"), default="mohammed"),
+    "fault.crack_fillet": Key("choice", "crack effect on the fillet foundation: none, or ligament (root arc scaled by the uncracked ligament)", choices=("none", "ligament"), default="none"),
+    "fault.crack_max": Key("choice", "q_max of the percentages: centreline h_c/sin(angle), or root_chord R_f sin(theta_f)/sin(angle)", choices=("centreline", "root_chord"), default="root_chord"),
+    "fault.pitting": Key("choice", "pitting layout: none, the thesis's slight (4 pits on the pitch line) / moderate (7) / severe (7 + 7 toward the tip), or custom (fault.pits)", choices=("none", "slight", "moderate", "severe", "custom"), default="none"),
+    "fault.pit_diameter_mm": _pos("pit diameter of the preset layouts", default=2.0),
+    "fault.pit_depth_mm": _pos("pit depth of the preset layouts", default=1.0),
+    "fault.pit_row_spacing_mm": _pos("distance along the flank from the pitch-line row to the second row (severe)", default=2.2),
+    "fault.pits": Key("pits", "custom layout: pits at profile_mm along the flank from the pitch point (+ toward the tip) and face_mm across the face", default=[]),
 }
 
 _CODES = {
     "pair.driving": {"pinion": 0, "gear": 1},
+    "fault.gear": {"pinion": 0, "gear": 1},
+    "fault.crack_convention": {"length": 0, "depth": 1},
+    "fault.crack_rule": {"mohammed": 0, "wu": 1},
+    "fault.crack_fillet": {"none": 0, "ligament": 1},
     "model.hertz": {"linear": 0, "nonlinear": 1, "thesis": 2},
     "model.fillet_uf": {"centreline": 0, "contact": 1, "radial": 2},
     "model.plane": {"stress": 0, "strain": 1},
@@ -143,12 +184,15 @@ class Study:
         unknown = sorted(set(values) - set(KEYS))
         if unknown:
             raise StudyError(f"{unknown[0]}: unknown study key (known keys: see README 'Study keys')")
+        values = {**{k: key.default for k, key in KEYS.items() if key.default is not None}, **values}
         missing = sorted(set(KEYS) - set(values))
         if missing:
             raise StudyError(f"{missing[0]}: missing from study {label}; must be {KEYS[missing[0]].allowed()}")
         self.values = {k: KEYS[k].check(k, values[k]) for k in KEYS}
         self.geometry = self._pair_geometry()
         self._check_pair()
+        from report import faults
+        self.fault = faults.fault_of(self)
 
     def __getitem__(self, key):
         return self.values[key]

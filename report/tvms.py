@@ -10,9 +10,10 @@ import warnings
 import numpy as np
 
 import generated
-from report import iso6336
+from report import faults, iso6336
 
 OUTPUTS = generated.spec("mesh_stiffness")["outputs"]
+FAULTY_OUTPUTS = generated.spec("faulty_mesh_stiffness")["outputs"]
 COMPONENTS = ("bending", "shear", "axial", "fillet", "hertz")
 
 
@@ -42,11 +43,36 @@ def check_foundation_domain(study):
     return messages
 
 
+def fault_in_mesh(study, angles_rad):
+    """Angles whose mesh cycle may involve the faulty tooth (tooth 0 of the fault member, which
+    engages at theta = 0): cycles n with n = 0 or n = 1 modulo its tooth count. The generated
+    function decides exactly; this superset only spares the fault computation elsewhere."""
+    period = study.geometry["mesh_period"]
+    z_f = study["pinion.teeth"] if study["fault.gear"] == "pinion" else study["gear.teeth"]
+    cycle = np.floor(np.asarray(angles_rad) / period + 1e-9)
+    index = cycle - z_f * np.floor(cycle / z_f)
+    return (index < 0.5) | (np.abs(index - 1) < 0.5)
+
+
 def mesh_stiffness(study, angles_rad):
     """All outputs of the generated mesh function at the given driving-member angles: a dict of
-    arrays keyed by output name (SI)."""
-    out = generated.evaluate("mesh_stiffness", np.asarray(angles_rad, dtype=float), study.mesh_parameters())
-    result = {name: out[:, i] for i, name in enumerate(OUTPUTS)}
+    arrays keyed by output name (SI). With a fault, the faulty-tooth function runs only where
+    the faulty tooth can be in mesh (``fault_in_mesh``), the healthy one elsewhere."""
+    theta = np.asarray(angles_rad, dtype=float)
+    if not study.fault.any:
+        out = generated.evaluate("mesh_stiffness", theta, study.mesh_parameters())
+        names = OUTPUTS
+    else:
+        names = FAULTY_OUTPUTS
+        out = np.empty((theta.size, len(names)))
+        near = fault_in_mesh(study, theta)
+        healthy = generated.evaluate("mesh_stiffness", theta[~near], study.mesh_parameters())
+        out[~near, :len(OUTPUTS)] = healthy
+        width = study["pair.face_width_mm"] * 1e-3
+        extra = {"fault_in_pair1": 0.0, "fault_in_pair2": 0.0, "contact_width_pair1": width, "contact_width_pair2": width}
+        out[~near, len(OUTPUTS):] = [extra[n] for n in names[len(OUTPUTS):]]
+        out[near] = generated.evaluate("faulty_mesh_stiffness", theta[near], faults.faulty_parameters(study, study.fault))
+    result = {name: out[:, i] for i, name in enumerate(names)}
     bad = ~np.isfinite(result["stiffness"]) | (result["stiffness"] <= 0)
     if bad.any():
         raise ArithmeticError(f"mesh stiffness not finite/positive at {bad.sum()} angles "
@@ -63,9 +89,13 @@ def zones(study):
 
 
 def summary(study, samples=720):
-    """Mean, extremes and zone means of the TVMS over one mesh period, and ISO 6336-1 c', c_ga."""
+    """Mean, extremes and zone means of the TVMS over one mesh period (healthy) or over one
+    revolution of the faulty member (``samples`` per mesh period), and ISO 6336-1 c', c_ga."""
     z = zones(study)
-    theta = (np.arange(samples) + 0.5) * z["mesh_period_rad"] / samples
+    periods = 1
+    if study.fault.any:
+        periods = study["pinion.teeth"] if study["fault.gear"] == "pinion" else study["gear.teeth"]
+    theta = (np.arange(samples * periods) + 0.5) * z["mesh_period_rad"] / samples
     r = mesh_stiffness(study, theta)
     k, double = r["stiffness"], r["double_contact"] > 0.5
     v = study.values

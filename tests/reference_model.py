@@ -4,10 +4,11 @@ load-sharing equation by scipy.optimize.brentq. It is the baseline the generated
 checked against and the 'plain quad implementation' of the benchmark.
 """
 import itertools
+import warnings
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import quad
+from scipy.integrate import IntegrationWarning, quad
 from scipy.optimize import brentq
 
 from derive import mesh
@@ -27,8 +28,11 @@ def _quad_function(integral, points=()):
     def value(*vals):
         a, b = lo(*vals), hi(*vals)
         edges = sorted({min(max(p(*vals), a), b) for p in pts} | {a, b})
-        return sum(quad(f, u, v, args=vals, epsabs=0.0, epsrel=1e-13, limit=200)[0]
-                   for u, v in zip(edges[:-1], edges[1:]) if v > u)
+        with warnings.catch_warnings():
+            # pit edges are square-root points: quad's own error estimate is pessimistic there
+            warnings.simplefilter("ignore", IntegrationWarning)
+            return sum(quad(f, u, v, args=vals, epsabs=0.0, epsrel=1e-13, limit=400)[0]
+                       for u, v in zip(edges[:-1], edges[1:]) if v > u)
     return args, value
 
 

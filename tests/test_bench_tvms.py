@@ -46,3 +46,22 @@ def test_tvms_revolution_speed_against_quad(thesis, reference):
     print(f"  CLI `gearfault tvms --points 36000 --json`: {t_cli:.2f} s wall, of which interpreter + imports {t_import:.2f} s")
     assert t_gen < 0.2
     assert per_quad / per_gen > 100
+
+
+def test_faulted_curve_costs_at_most_twice_the_healthy_one(thesis):
+    """One revolution of the driving gear at 0.01 deg with the thesis's worst compound fault
+    (70 % crack + severe pitting on the pinion) against the healthy curve."""
+    faulted = thesis.with_overrides([("fault.crack_mm", 3.72), ("fault.pitting", "severe")])
+    theta = np.radians(np.arange(36000) * 0.01)
+    tvms.mesh_stiffness(faulted, theta[:10])
+    t_h, _ = best_of(lambda: tvms.mesh_stiffness(thesis, theta), 5)
+    t_f, _ = best_of(lambda: tvms.mesh_stiffness(faulted, theta), 5)
+    near = tvms.fault_in_mesh(faulted, theta).mean()
+    import generated
+    from report import faults
+    p = faults.faulty_parameters(faulted, faulted.fault)
+    t_all, _ = best_of(lambda: generated.evaluate("faulty_mesh_stiffness", theta, p), 3)
+    print(f"\nfaulted TVMS, 36,000 angles: {t_f * 1e3:.1f} ms vs healthy {t_h * 1e3:.1f} ms = {t_f / t_h:.2f}x "
+          f"(faulty-tooth function at {100 * near:.1f} % of the angles; at all angles it would take {t_all * 1e3:.1f} ms "
+          f"= {t_all / t_h:.2f}x)")
+    assert t_f < 2 * t_h

@@ -1,0 +1,200 @@
+"""Crack, pitting and compound faults: limits, monotonicity, a_p, continuity, the generated code
+against the sympy models, the thesis's Tables 3-5, and bad fault input."""
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import generated
+from derive import compound
+from derive.symbols import sym
+from report import faults, study as study_mod, thesis_tables, thesis_values, tvms
+
+L = sym("L")
+
+
+def with_fault(st, **kw):
+    return st.with_overrides([(f"fault.{k}", v) for k, v in kw.items()])
+
+
+def faulty_eval(st, theta):
+    return generated.evaluate("faulty_mesh_stiffness", theta, faults.faulty_parameters(st, st.fault))
+
+
+def test_section_limits_are_the_literature_sections():
+    """compound.section: no crack, no pits -> healthy; pits only -> Liang/van Eyk Delta A, Delta I
+    with the neutral-axis shift (formulas.md §7); crack only -> Mohammed's (h_x + h_q) sections."""
+    h, hq, w, hp = sp.symbols("h h_q w h_p", positive=True)
+    A, I = compound.section(h, h, 0, hp)
+    assert sp.simplify(A - 2 * h * L) == 0 and sp.simplify(I - sp.Rational(2, 3) * h ** 3 * L) == 0
+    A, I = compound.section(h, h, w, hp)
+    A_full, dA = 2 * h * L, w * hp
+    dI = w * hp ** 3 / 12 + dA * A_full * (h - hp / 2) ** 2 / (A_full - dA)
+    assert sp.simplify(A - (A_full - dA)) == 0
+    assert sp.simplify(I - (sp.Rational(2, 3) * h ** 3 * L - dI)) == 0
+    A, I = compound.section(h, hq, 0, hp)
+    assert sp.simplify(A - (h + hq) * L) == 0 and sp.simplify(I - (h + hq) ** 3 * L / 12) == 0
+    # stage 3: the crack plane below the pit bottom leaves the pits nothing to remove
+    A3, I3 = compound.section(h, h - 2 * hp, w, hp)
+    A0, I0 = compound.section(h, h - 2 * hp, 0, hp)
+    assert sp.simplify(A3 - A0) == 0 and sp.simplify(I3 - I0) == 0
+
+
+@pytest.mark.parametrize("rule", ["wu", "mohammed"])
+def test_no_crack_no_pits_gives_the_healthy_tvms(thesis, rule):
+    st = with_fault(thesis, crack_rule=rule)
+    theta = thesis_tables.passage(st)[::10]
+    params = faults.faulty_parameters(st, faults.Fault("pinion", 0.0, (), ()))
+    faulty = generated.evaluate("faulty_mesh_stiffness", theta, params)[:, 0]
+    healthy = tvms.mesh_stiffness(thesis, theta)["stiffness"]
+    np.testing.assert_allclose(faulty, healthy, rtol=1e-12)
+    # and the crack's effect vanishes linearly as its length goes to zero
+    d = [np.max(np.abs(faulty_eval(with_fault(st, crack_mm=q), theta)[:, 0] / healthy - 1)) for q in (1e-3, 1e-4)]
+    assert 0.05 < d[1] / d[0] < 0.2
+
+
+@pytest.mark.parametrize("rule,convention", [("wu", "depth"), ("mohammed", "length"), ("mohammed", "depth")])
+def test_stiffness_decreases_with_crack_length(thesis, rule, convention):
+    mins = [thesis_tables.minimum(with_fault(thesis, crack_rule=rule, crack_convention=convention, crack_mm=q))
+            for q in (0.2, 0.8, 1.6, 2.4)]
+    assert mins[0] < thesis_tables.minimum(thesis)
+    assert all(a > b for a, b in zip(mins, mins[1:]))
+
+
+def test_stiffness_does_not_increase_with_pit_count(thesis):
+    ks = [thesis_tables.minimum(thesis)]
+    for n in (1, 2, 4, 7):
+        pits = [{"profile_mm": 0.0, "face_mm": 16 * (j + 0.5) / n, "diameter_mm": 2.0, "depth_mm": 1.0} for j in range(n)]
+        ks.append(thesis_tables.minimum(with_fault(thesis, pitting="custom", pits=pits)))
+    assert all(a > b for a, b in zip(ks, ks[1:]))
+
+
+def test_crack_pit_angle_satisfies_its_defining_equation(thesis):
+    """a_p: the crack-tip plane y = h_q meets the pit-bottom plane y = h_x - h_p (mohammed rule)."""
+    st = with_fault(thesis, crack_rule="mohammed", crack_convention="length", crack_mm=2.0, pitting="moderate")
+    names = generated.spec("faulty_tooth_compliance")["parameters"]
+    healthy = dict(zip(generated.spec("tooth_compliance")["parameters"], faults.tooth_vector(st, 1)))
+    fp = dict(zip(generated.spec("faulty_mesh_stiffness")["parameters"], faults.faulty_parameters(st, st.fault)))
+    vec = np.array([{**healthy, **fp, "z": healthy["z"], "r_int": healthy["r_int"]}[n] for n in names])
+    out = dict(zip(generated.spec("faulty_tooth_compliance")["outputs"],
+                   generated.evaluate("faulty_tooth_compliance", [0.45], vec)[0]))
+    a_p = out["crack_pit_angle1"]
+    g = st.geometry
+    rb, a2 = g["base_radius1"], g["alpha2_1"]
+    h_x = rb * (math.sin(-a_p) + (a2 + a_p) * math.cos(-a_p))
+    h_q = g["root_half_thickness1"] - 2.0e-3 * math.sin(math.radians(45))
+    assert h_x == pytest.approx(h_q + 1.0e-3, rel=1e-12)
+    assert 0 < a_p < 0.45
+
+
+def test_tvms_is_continuous_in_crack_length_across_the_stage_boundaries(thesis):
+    """mohammed rule with pits: as q grows the crack plane passes the pit bottom (stages 1-3);
+    the TVMS at P changes smoothly (no jump larger than a few steps' slope)."""
+    qs = np.linspace(1.0e-3, 3.4e-3, 121)
+    ks = np.array([tvms.mesh_stiffness(with_fault(thesis, crack_rule="mohammed", crack_convention="length",
+                                                  crack_mm=q * 1e3, pitting="moderate"), [math.radians(5.24)])["stiffness"][0]
+                   for q in qs])
+    steps = np.abs(np.diff(ks))
+    assert np.all(np.diff(ks) < 0)
+    assert steps.max() < 3 * np.median(steps)
+
+
+def test_mixed_evaluation_equals_the_faulty_function_everywhere(thesis):
+    st = with_fault(thesis, crack_mm=1.6, pitting="severe")
+    theta = np.linspace(0, 2 * math.pi, 4001)
+    np.testing.assert_allclose(tvms.mesh_stiffness(st, theta)["stiffness"], faulty_eval(st, theta)[:, 0], rtol=1e-12)
+
+
+def test_faulty_tooth_passes_once_per_revolution_of_its_member(thesis):
+    st = with_fault(thesis, crack_mm=2.66)
+    period = st.geometry["mesh_period"]
+    theta = np.linspace(0, 2 * 19 * period, 19 * 2 * 200, endpoint=False)
+    k = tvms.mesh_stiffness(st, theta)["stiffness"]
+    healthy = tvms.mesh_stiffness(thesis, theta)["stiffness"]
+    low = np.where(k < 0.99 * healthy)[0]
+    cycles = np.unique(np.floor(theta[low] / period + 1e-9).astype(int))
+    assert set(cycles) == {0, 1, 19, 20}
+
+
+CONFIGS = [
+    dict(crack_mm=1.6, pitting="moderate"),
+    dict(crack_mm=3.72, pitting="severe"),
+    dict(crack_rule="mohammed", crack_convention="length", crack_fillet="none", crack_mm=2.0, pitting="slight"),
+    dict(crack_rule="mohammed", crack_convention="depth", crack_mm=1.2, pitting="severe"),
+    dict(gear="gear", crack_mm=1.0, pitting="moderate"),
+    dict(gear="gear", crack_rule="mohammed", crack_mm=1.5, pitting="severe", crack_fillet="none"),
+]
+
+
+@pytest.mark.parametrize("config", CONFIGS, ids=lambda c: ",".join(f"{k}={v}" for k, v in c.items()))
+def test_generated_faulty_mesh_equals_the_sympy_model(thesis, reference, config):
+    """Every fault branch (rules, conventions, fillet effects, one or two pit rows, <42 and >=42
+    teeth): generated code against quad/brentq, within 2e-7 (the broken-integral rule's
+    measured accuracy; the healthy part is exact to 1e-13)."""
+    st = with_fault(thesis, **config)
+    p = faults.faulty_parameters(st, st.fault)
+    period = st.geometry["mesh_period"]
+    theta = np.array([0.05, 0.6, 2.5, 5.24, 6.8]) * math.pi / 180
+    theta = np.concatenate([theta, period + theta[:3]])
+    ours = faulty_eval(st, theta)
+    ref = np.array([reference["faulty_mesh_stiffness"](t, p) for t in theta])
+    assert np.max(np.abs(ours[:, 0] / ref[:, 0] - 1)) < 2e-7
+
+
+def test_table3_within_5_percent(thesis):
+    """Table 3 (crack): thesis 2.01/1.68/1.28/0.58e8; computed with the thesis study's crack options."""
+    for row in thesis_tables.table3(thesis)["rows"]:
+        assert abs(row["min_N_per_m"]["deviation_pct"]) < 5.0, row
+
+
+def test_table4_slight_and_moderate_and_the_known_severe_inconsistency(thesis):
+    """Table 4: slight within 5 %, moderate within 8 % (its P value is 1.41 exactly); severe is
+    not reproducible: the second row sits outside the single-contact band, so severe = moderate
+    here while the thesis prints 1.02 (recorded as a thesis inconsistency)."""
+    rows = {r["level"]: r for r in thesis_tables.table4(thesis)["rows"]}
+    assert abs(rows["slight"]["min_N_per_m"]["deviation_pct"]) < 5.0
+    assert abs(rows["moderate"]["min_N_per_m"]["deviation_pct"]) < 8.0
+    assert rows["severe"]["min_N_per_m"]["computed"] == pytest.approx(rows["moderate"]["min_N_per_m"]["computed"], rel=1e-6)
+    p = tvms.mesh_stiffness(with_fault(thesis, pitting="moderate"), [math.radians(5.24)])["stiffness"][0]
+    assert p == pytest.approx(1.41e8, rel=0.01)
+
+
+def test_table5_within_8_percent(thesis):
+    """Table 5 (12 compound cases) at Q (faulty tooth leaving) and P: within 8 %."""
+    for row in thesis_tables.table5(thesis)["rows"]:
+        for point in ("Q_N_per_m", "P_N_per_m"):
+            assert abs(row[point]["deviation_pct"]) < 8.0, row
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "report.cli", "tvms", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--crack", "0"], "--crack = 0: must be a percentage in (0, 100]"),
+    (["--crack", "101"], "--crack = 101"),
+    (["--crack-mm", "6"], "fault.crack_mm = 6: the crack is longer than the tooth allows"),
+    (["--crack", "100", "--set", "fault.crack_convention=depth", "--set", "fault.crack_rule=mohammed"], "fault.crack_percent = 100"),
+    (["--set", "fault.pitting=custom", "--set", "fault.pits=[{profile_mm=9,face_mm=3,diameter_mm=2,depth_mm=1}]"], "leaves the flank"),
+    (["--set", "fault.pitting=custom", "--set", "fault.pits=[{profile_mm=0,face_mm=0.5,diameter_mm=2,depth_mm=1}]"], "leaves the face"),
+    (["--set", "fault.pitting=custom", "--set",
+      "fault.pits=[{profile_mm=0,face_mm=3,diameter_mm=2,depth_mm=1},{profile_mm=0.5,face_mm=3.5,diameter_mm=2,depth_mm=1}]"], "overlap"),
+    (["--pitting", "slight", "--set", "fault.pit_depth_mm=2.5"], "reaches the tooth centre line"),
+    (["--set", "fault.pitting=custom"], "fault.pits: empty"),
+])
+def test_bad_fault_input_gives_one_line_and_exit_2(args, needle):
+    done = run(*args)
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and needle in lines[0], done.stderr
+
+
+def test_cli_reports_the_fault_in_json():
+    import json
+    done = run("--crack-mm", "1.6", "--pitting", "moderate", "--at-deg", "5.24", "--json")
+    out = json.loads(done.stdout)
+    assert out["fault"]["member"] == "pinion" and out["fault"]["pits"] == 7
+    assert out["fault"]["crack_mm"] == pytest.approx(1.6)
+    assert out["stiffness_N_per_m"][0] < 1.3e8
