@@ -12,7 +12,7 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-from report import figures, thesis_values, tvms
+from report import figures, thesis_tables, thesis_values, tvms
 
 
 def _table2(st):
@@ -34,6 +34,16 @@ def context(st, progress=print):
     progress("Table 2 and ISO 6336-1 comparison")
     table2 = _table2(st)
     marks = [(r["point"], r["angle_deg"], r["computed_N_per_m"]) for r in table2]
+    progress("fault Tables 3-5")
+    fault_tables = {"table3": thesis_tables.table3(st), "table4": thesis_tables.table4(st), "table5": thesis_tables.table5(st)}
+    passage = thesis_tables.passage(st)
+    crack_curves = {"healthy": tvms.mesh_stiffness(st, passage)["stiffness"]}
+    for row in thesis_values.TABLE3:
+        case = st.with_overrides([("fault.crack_mm", row[1]), ("fault.crack_percent", 0.0), ("fault.pitting", "none")])
+        crack_curves[f"crack {row[1]:.2f} mm"] = tvms.mesh_stiffness(case, passage)["stiffness"]
+    for level in ("slight", "moderate", "severe"):
+        case = st.with_overrides([("fault.pitting", level), ("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0)])
+        crack_curves[f"{level} pitting"] = tvms.mesh_stiffness(case, passage)["stiffness"]
     progress("figures")
     one = theta[theta < z["mesh_period_rad"]]
     return {
@@ -41,6 +51,7 @@ def context(st, progress=print):
         "table2": table2, "warnings": tvms.check_foundation_domain(st),
         "tvms_svg": figures.tvms_figure(theta, curve, z, marks),
         "components_svg": figures.components_figure(one, {k: v[: len(one)] for k, v in curve.items()}),
+        "fault_svg": figures.fault_figure(passage, crack_curves, z), "fault_tables": fault_tables,
         "curve": (theta, curve), "degrees": math.degrees,
     }
 
@@ -53,6 +64,7 @@ def _write_data(ctx, out):
         for row in zip(np.degrees(theta), curve["stiffness"], curve["double_contact"], curve["pair1_load"], curve["pair2_load"]):
             w.writerow([f"{row[0]:.6f}", f"{row[1]:.6e}", int(row[2] > 0.5), f"{row[3]:.4f}", f"{row[4]:.4f}"])
     (out / "table2.json").write_text(json.dumps(ctx["table2"], indent=1) + "\n")
+    (out / "tables3-5.json").write_text(json.dumps(ctx["fault_tables"], indent=1) + "\n")
 
 
 def build(st, outdir, progress=print):

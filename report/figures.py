@@ -52,3 +52,20 @@ def components_figure(theta_rad, result):
     ax.legend(ncol=5, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.22), frameon=False)
     ax.grid(alpha=0.3, which="both")
     return _svg(fig)
+
+
+def fault_figure(theta_rad, curves, zones):
+    """TVMS over the faulty tooth's passage for several fault cases (label -> stiffness array)."""
+    deg = [math.degrees(t) for t in theta_rad]
+    fig, ax = plt.subplots(figsize=(7.0, 3.0))
+    for label, k in curves.items():
+        ax.plot(deg, k / 1e8, lw=1.1, label=label)
+    period, double = math.degrees(zones["mesh_period_rad"]), math.degrees(zones["double_zone_rad"])
+    for start in (0.0, period):
+        ax.axvspan(start, min(start + double, deg[-1]), color="0.92", lw=0)
+    ax.set_xlabel("driving-gear rotation from the faulty pair's engagement (°)")
+    ax.set_ylabel("mesh stiffness (×10⁸ N/m)")
+    ax.set_xlim(deg[0], deg[-1])
+    ax.legend(fontsize=7, ncol=3, loc="lower center", bbox_to_anchor=(0.5, -0.5), frameon=False)
+    ax.grid(alpha=0.3)
+    return _svg(fig)
