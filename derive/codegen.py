@@ -17,7 +17,7 @@ from pathlib import Path
 import casadi as ca
 import jinja2
 
-from derive import foundation, mesh
+from derive import dynamics, foundation, mesh
 from derive.lowering import NODES_PER_PANEL, PANELS, Lowering
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -89,7 +89,7 @@ class Built:
 def build_all():
     """All models of derive.mesh, callees first."""
     built = {}
-    for make in mesh.MODELS:
+    for make in mesh.MODELS + dynamics.MODELS:
         model = make()
         built[model.name] = Built(model, build_function(model, built))
     return built
@@ -124,8 +124,9 @@ def generate(outdir):
         b.function.save(str(outdir / f"{b.name}.casadi"))
     (outdir / "gearfault_batch.c").write_text(_render("batch.c.j2", functions=functions, digest=digest,
                                                        header=C_SOURCE.replace(".c", ".h")))
+    (outdir / "gearfault_zoh.c").write_text(_render("zoh.c.j2", digest=digest))
     manifest = {
-        "source_hash": digest, "casadi_version": ca.__version__, "c_sources": [C_SOURCE, "gearfault_batch.c"],
+        "source_hash": digest, "casadi_version": ca.__version__, "c_sources": [C_SOURCE, "gearfault_batch.c", "gearfault_zoh.c"],
         "quadrature": {"panels": list(PANELS), "nodes_per_panel": NODES_PER_PANEL},
         "newton_steps": NEWTON_STEPS, "functions": functions,
         "sainsot_validity": foundation.VALIDITY,

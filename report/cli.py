@@ -40,6 +40,16 @@ def _parser():
     t.add_argument("--crack-mm", type=float, metavar="MM", help="crack length in mm")
     t.add_argument("--pitting", choices=("none", "slight", "moderate", "severe"), help="thesis pitting layout")
     t.add_argument("--json", action="store_true", help="print one JSON object")
+    d = sub.add_parser("simulate", help="8-DOF gear-rotor response, spectra and indicators")
+    _common(d)
+    d.add_argument("--crack", type=float, metavar="PCT", help="crack length, percent of fault.crack_max, in (0, 100]")
+    d.add_argument("--crack-mm", type=float, metavar="MM", help="crack length in mm")
+    d.add_argument("--pitting", choices=("none", "slight", "moderate", "severe"), help="thesis pitting layout")
+    d.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="recorded time after settling, whole revolutions of the fault member (default: 2)")
+    d.add_argument("--probe-hz", type=float, default=1857.0, metavar="F", help="frequency whose amplitude is reported (thesis: 1857 Hz)")
+    d.add_argument("--json", action="store_true", help="print one JSON object")
+    d.add_argument("--save", metavar="FILE", help="save the signals (.npz, .csv or .mat)")
     c = sub.add_parser("calibrate", help="calibrate model.lambda against the thesis's Table 2 Q point")
     _common(c)
     r = sub.add_parser("report", help="build the report of a study (HTML, figures, tables)")
@@ -108,6 +118,50 @@ def _tvms(args, st):
           f"{iso['mesh_stiffness_low_load_N_per_m'] / 1e8:.4f}")
 
 
+def _simulate(args, st):
+    from report import dynamics, signals
+    t = dynamics.timing(st)
+    duration = args.duration if args.duration is not None else 2 * t["fault_revolution_s"]
+    r = dynamics.simulate(st, duration)
+    summ = signals.summary(r, st, args.probe_hz)
+    if r.contact_loss_steps:
+        warnings.warn(f"loss of tooth contact: negative mesh force at {r.contact_loss_steps} steps "
+                      "(set dynamics.contact_loss = \"error\" to stop)")
+    if args.save:
+        _save(args.save, r, st)
+    if args.json:
+        print(json.dumps({"study": st.label, "fault": st.fault.describe() if st.fault.any else None,
+                          "timing": t, "duration_s": duration, **summ}, indent=1))
+        return
+    print(f"study: {st.label}   preset: {st['dynamics.preset']}   output: {st['dynamics.output_dof']}   "
+          f"f_m = {t['mesh_Hz']:.1f} Hz, sidebands every {t['fault_rotation_Hz']:.2f} Hz")
+    for name, unit, scale in (("displacement", "m", 1e6), ("acceleration", "m_s2", 1.0)):
+        label = "um" if name == "displacement" else "m/s^2"
+        print(f"{name:>13}: max {summ[f'max_{name}_{unit}'] * scale:.5g} {label}, at {summ[f'probe_bin_{name}_Hz']:.1f} Hz "
+              f"{summ[f'probe_amplitude_{name}_{unit}'] * scale:.4g} {label} (line {summ[f'nearest_line_{name}_Hz']:.1f} Hz: "
+              f"{summ[f'nearest_line_amplitude_{name}_{unit}'] * scale:.4g}), CF {summ[f'crest_factor_{name}']:.4f}, "
+              f"skewness {summ[f'skewness_{name}']:.4f}, SI {summ[f'sideband_index_{name}'] * scale:.4g} {label}")
+
+
+def _save(path, r, st):
+    from pathlib import Path
+    from report import signals
+    sig = signals.sampled(r, st)
+    (dt_d, disp), (dt_a, acc) = sig["displacement"], sig["acceleration"]
+    data = {"t_s": np.arange(disp.size) * dt_d, "displacement_m": disp,
+            "acceleration_m_s2": np.interp(np.arange(disp.size) * dt_d, np.arange(acc.size) * dt_a, acc)}
+    suffix = Path(path).suffix.lower()
+    if suffix == ".npz":
+        np.savez(path, **data)
+    elif suffix == ".csv":
+        np.savetxt(path, np.column_stack(list(data.values())), delimiter=",", header=",".join(data), comments="")
+    elif suffix == ".mat":
+        from scipy.io import savemat
+        savemat(path, data)
+    else:
+        raise study_mod.StudyError(f"--save {path}: the file must end in .npz, .csv or .mat")
+
+
 def _calibrate(args, st):
     from report import calibration, thesis_values
     lam = calibration.calibrate_lambda(st)
@@ -132,9 +186,13 @@ def main(argv=None):
     args = _parser().parse_args(argv)
     warnings.formatwarning = _format_warning
     try:
-        extra = fault_overrides(args) if args.command == "tvms" else []
+        extra = fault_overrides(args) if args.command in ("tvms", "simulate") else []
+        if args.command == "simulate" and args.save:
+            from pathlib import Path
+            if Path(args.save).suffix.lower() not in (".npz", ".csv", ".mat"):
+                raise study_mod.StudyError(f"--save {args.save}: the file must end in .npz, .csv or .mat")
         st = study_mod.load(args.study, list(args.overrides) + extra)
-        {"tvms": _tvms, "calibrate": _calibrate, "report": _report}[args.command](args, st)
+        {"tvms": _tvms, "simulate": _simulate, "calibrate": _calibrate, "report": _report}[args.command](args, st)
     except (study_mod.StudyError, ValueError, ArithmeticError) as err:
         print(f"gearfault: error: {err}", file=sys.stderr)
         return 2

@@ -116,6 +116,23 @@ KEYS = {
     "fault.pit_diameter_mm": _pos("pit diameter of the preset layouts", default=2.0),
     "fault.pit_depth_mm": _pos("pit depth of the preset layouts", default=1.0),
     "fault.pit_row_spacing_mm": _pos("distance along the flank from the pitch-line row to the second row (severe)", default=2.2),
+    "dynamics.preset": Key("choice", "Table 6 parameter set: table6 (as printed) or corrected (consistent inertias, lineage bearing values)", choices=("table6", "corrected"), default="table6"),
+    "dynamics.input_speed_Hz": _pos("rotation frequency of the driving member", default=20.0),
+    "dynamics.line_of_action": Key("choice", "mesh direction: y (y axis along the line of action) or inclined (by the pressure angle)", choices=("y", "inclined"), default="y"),
+    "dynamics.mesh_damping": Key("choice", "mesh damping: proportional (c_m = mu k_m(t)) or constant", choices=("proportional", "constant"), default="proportional"),
+    "dynamics.mesh_damping_ratio": Key("float", "mesh damping ratio zeta on the torsional equivalent mass", low=0.0, high=1.0, default=0.01),
+    "dynamics.steps_per_mesh_period": Key("int", "time steps per mesh period (the TVMS is held per step)", low=8, high=100000, default=360),
+    "dynamics.settle_s": Key("float", "simulated time discarded before recording (transient)", low=0.0, high=10.0, default=0.05),
+    "dynamics.output_dof": Key("choice", "the DOF whose displacement and acceleration are the vibration signals", choices=("x1", "y1", "x2", "y2"), default="y2"),
+    "dynamics.acceleration": Key("choice", "acceleration signal: exact (from the state) or differenced (velocity sampled at dynamics.sample_rate_Hz)", choices=("exact", "differenced"), default="exact"),
+    "dynamics.sample_rate_Hz": _pos("sampling rate of the recorded signals", default=5000.0),
+    "dynamics.contact_loss": Key("choice", "negative mesh force: report (count it) or error", choices=("report", "error"), default="report"),
+    **{key: Key("float", f"override of the preset's {name} (0: the preset's value)", low=0.0, default=0.0)
+       for name, key in (("driving-gear mass", "dynamics.driving_mass_kg"), ("driving-gear inertia", "dynamics.driving_inertia_kgm2"),
+                         ("driven-gear mass", "dynamics.driven_mass_kg"), ("driven-gear inertia", "dynamics.driven_inertia_kgm2"),
+                         ("motor inertia", "dynamics.motor_inertia_kgm2"), ("load inertia", "dynamics.load_inertia_kgm2"),
+                         ("bearing stiffness", "dynamics.bearing_stiffness_N_per_m"), ("bearing damping", "dynamics.bearing_damping_Ns_per_m"),
+                         ("shaft torsional stiffness", "dynamics.shaft_stiffness_Nm_per_rad"), ("shaft damping", "dynamics.shaft_damping_Nms_per_rad"))},
     "fault.pits": Key("pits", "custom layout: pits at profile_mm along the flank from the pitch point (+ toward the tip) and face_mm across the face", default=[]),
 }
 

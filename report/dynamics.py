@@ -1,0 +1,200 @@
+"""8-DOF gear-rotor response of a study (thesis §5): matrices from the generated Lagrange
+equations (derive/dynamics.py), the study's TVMS as k_m(t) at fixed input speed, and exact
+zero-order-hold stepping in generated C.
+
+Per step of dt = T_mesh / N the mesh stiffness is held at its value at the step's midpoint
+angle, so each step is the exact solution of an LTI system: x_{n+1} = e^{A_j dt} x_n + gamma_j
+(the augmented-matrix exponential; unconditionally stable, which the printed shaft damping
+c_s = 5e5, a 1e9 1/s pole, demands: reference/reconstruction.md B1). Only the distinct steps of
+one revolution of the faulty member are tabulated. Coordinates are perturbations of the rigid
+rotation at the input speed (the rigid mode carries no mesh deflection and, with balanced
+torques T_m = F R_1, T_b = F R_2, no load).
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+import generated
+from report import tvms
+from report.study import StudyError
+
+#: Parameter sets (Table 6). table6: as printed (the 48T, driving, with m = 2.88 kg and
+#: I = 4.3659e-4; the 19T with 0.96 kg and 8.3602e-4; k_r 6.56e7, c_r 1.8e5, c_s 5e5 read as
+#: N m s/rad). corrected: inertias consistent with the masses and radii (I_48T = 8.3602e-3,
+#: I_19T = 4.3659e-4), k_r = 6.56e8 and c_r = 1.8e3 of the lineage (Mohammed 2015, Meng 2020),
+#: a light shaft damping 0.05 N m s/rad (formulas.md §8.4).
+PRESETS = {
+    "table6": dict(m_driving=2.88, I_driving=4.3659e-4, m_driven=0.96, I_driven=8.3602e-4, I_m=0.0021, I_b=0.0105,
+                   k_r=6.56e7, c_r=1.8e5, k_s=4.4e4, c_s=5.0e5),
+    "corrected": dict(m_driving=2.88, I_driving=8.3602e-3, m_driven=0.96, I_driven=4.3659e-4, I_m=0.0021, I_b=0.0105,
+                      k_r=6.56e8, c_r=1.8e3, k_s=4.4e4, c_s=0.05),
+}
+OVERRIDES = {"m_driving": "dynamics.driving_mass_kg", "I_driving": "dynamics.driving_inertia_kgm2",
+             "m_driven": "dynamics.driven_mass_kg", "I_driven": "dynamics.driven_inertia_kgm2",
+             "I_m": "dynamics.motor_inertia_kgm2", "I_b": "dynamics.load_inertia_kgm2",
+             "k_r": "dynamics.bearing_stiffness_N_per_m", "c_r": "dynamics.bearing_damping_Ns_per_m",
+             "k_s": "dynamics.shaft_stiffness_Nm_per_rad", "c_s": "dynamics.shaft_damping_Nms_per_rad"}
+DOFS = ("x1", "y1", "theta_m", "theta_1", "x2", "y2", "theta_2", "theta_b")
+OUTPUT_ROWS = ("displacement", "velocity", "acceleration", "deflection", "mesh_force")
+
+
+def parameters(study):
+    """The preset with the study's explicit overrides (0 = keep the preset's value)."""
+    p = dict(PRESETS[study["dynamics.preset"]])
+    for name, key in OVERRIDES.items():
+        if study[key] != 0.0:
+            p[name] = study[key]
+    return p
+
+
+@dataclass
+class System:
+    """Matrices (SI) of M q'' + (C0 + c_m g g^T) q' + (K0 + k_m g g^T) q = F."""
+    M: np.ndarray
+    K0: np.ndarray
+    C0: np.ndarray
+    g: np.ndarray
+    F: np.ndarray
+
+
+def system(study):
+    """Generated Lagrange matrices for the study: member 1 = the driving member."""
+    p = parameters(study)
+    geo = study.geometry
+    drv, dvn = (2, 1) if study["pair.driving"] == "gear" else (1, 2)
+    F = study.line_of_action_load()
+    R1, R2 = geo[f"base_radius{drv}"], geo[f"base_radius{dvn}"]
+    named = dict(m1=p["m_driving"], m2=p["m_driven"], I_m=p["I_m"], I_1=p["I_driving"], I_2=p["I_driven"], I_b=p["I_b"],
+                 k_r=p["k_r"], c_r=p["c_r"], k_s1=p["k_s"], c_s1=p["c_s"], k_s2=p["k_s"], c_s2=p["c_s"], R1=R1, R2=R2,
+                 T_m=F * R1, T_b=F * R2,
+                 phi=math.radians(study["pair.pressure_angle_deg"]) if study["dynamics.line_of_action"] == "inclined" else 0.0)
+    spec = generated.spec("dynamics_matrices")
+    out = dict(zip(spec["outputs"], generated.evaluate("dynamics_matrices", [0.0], [named[n] for n in spec["parameters"]])[0]))
+    mat = lambda name: np.array([[out[f"{name}_{i}{j}"] for j in range(8)] for i in range(8)])
+    return System(mat("M"), mat("K0"), mat("C0"), np.array([out[f"g_{i}"] for i in range(8)]),
+                  np.array([out[f"F_{i}"] for i in range(8)]))
+
+
+def timing(study):
+    """Input speed, mesh period, step, steps per mesh period and the repeat period in steps."""
+    z_drv = study["gear.teeth"] if study["pair.driving"] == "gear" else study["pinion.teeth"]
+    f_in = study["dynamics.input_speed_Hz"]
+    n = study["dynamics.steps_per_mesh_period"]
+    f_m = z_drv * f_in
+    repeat = 1
+    if study.fault.any:
+        repeat = study["pinion.teeth"] if study["fault.gear"] == "pinion" else study["gear.teeth"]
+    z_fault = study["pinion.teeth"] if study["fault.gear"] == "pinion" else study["gear.teeth"]
+    return {"input_Hz": f_in, "mesh_Hz": f_m, "dt_s": 1.0 / (f_m * n), "steps_per_mesh": n,
+            "repeat_mesh_periods": repeat, "fault_rotation_Hz": f_m / z_fault, "fault_revolution_s": z_fault / f_m}
+
+
+def mesh_damping(study, mean_k):
+    """(mu, c0): c_m(t) = mu k_m(t) + c0, from the damping ratio zeta on the torsional
+    equivalent mass m_e = I1 I2 / (I1 R2^2 + I2 R1^2): c = 2 zeta sqrt(k_mean m_e)."""
+    p, geo = parameters(study), study.geometry
+    drv, dvn = (2, 1) if study["pair.driving"] == "gear" else (1, 2)
+    R1, R2 = geo[f"base_radius{drv}"], geo[f"base_radius{dvn}"]
+    m_e = p["I_driving"] * p["I_driven"] / (p["I_driving"] * R2 ** 2 + p["I_driven"] * R1 ** 2)
+    c = 2 * study["dynamics.mesh_damping_ratio"] * math.sqrt(mean_k * m_e)
+    return (c / mean_k, 0.0) if study["dynamics.mesh_damping"] == "proportional" else (0.0, c)
+
+
+def stiffness_table(study, t):
+    """(k values per table entry, entry index of each step of one repeat period)."""
+    n, repeat = t["steps_per_mesh"], t["repeat_mesh_periods"]
+    period = study.geometry["mesh_period"]
+    theta = (np.arange(n * repeat) + 0.5) * period / n
+    if repeat == 1:
+        return tvms.mesh_stiffness(study, theta)["stiffness"], np.arange(n)
+    near = tvms.fault_in_mesh(study, theta)
+    healthy = tvms.mesh_stiffness(study.with_overrides([("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0),
+                                                        ("fault.pitting", "none"), ("fault.pits", [])]), theta[:n])["stiffness"]
+    faulty = tvms.mesh_stiffness(study, theta[near])["stiffness"]
+    index = np.arange(n * repeat) % n
+    index[near] = n + np.arange(near.sum())
+    return np.concatenate([healthy, faulty]), index
+
+
+def transition_tables(sysm, k, mu, c0, dt, dof):
+    """Phi_j, gamma_j (exact ZOH step) and output rows H_j, h_j for every stiffness k_j."""
+    M_inv = np.linalg.inv(sysm.M)
+    G = np.outer(sysm.g, sysm.g)
+    n = k.size
+    aug = np.zeros((n, 17, 17))
+    H, h = np.zeros((n, len(OUTPUT_ROWS), 16)), np.zeros((n, len(OUTPUT_ROWS)))
+    d = DOFS.index(dof)
+    for j, kj in enumerate(k):
+        K, C = sysm.K0 + kj * G, sysm.C0 + (mu * kj + c0) * G
+        aug[j, :8, 8:16] = np.eye(8)
+        aug[j, 8:16, :8] = -M_inv @ K
+        aug[j, 8:16, 8:16] = -M_inv @ C
+        aug[j, 8:16, 16] = M_inv @ sysm.F
+        H[j, 0, d] = 1.0
+        H[j, 1, 8 + d] = 1.0
+        H[j, 2] = aug[j, 8 + d, :16]
+        h[j, 2] = aug[j, 8 + d, 16]
+        H[j, 3, :8] = sysm.g
+        H[j, 4, :8], H[j, 4, 8:] = kj * sysm.g, (mu * kj + c0) * sysm.g
+    E = expm(aug * dt)
+    return E[:, :16, :16], E[:, :16, 16], H, h
+
+
+@dataclass
+class Response:
+    """Recorded signals (SI) of the chosen DOF and of the mesh, after the settling time."""
+    t: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    deflection: np.ndarray
+    mesh_force: np.ndarray
+    timing: dict
+    contact_loss_steps: int
+
+
+def simulate(study, duration_s, settle_s=None, progress=None):
+    """Simulate ``settle_s`` (discarded) plus ``duration_s`` from static equilibrium."""
+    t = timing(study)
+    settle = study["dynamics.settle_s"] if settle_s is None else settle_s
+    revolution = t["fault_revolution_s"]
+    if duration_s < revolution * (1 - 1e-9):
+        raise StudyError(f"--duration = {duration_s:g}: shorter than one revolution of the faulty member "
+                         f"({revolution:.4f} s); must be at least that")
+    sysm = system(study)
+    k, index = stiffness_table(study, t)
+    mean_k = float(np.mean(k[index]))
+    mu, c0 = mesh_damping(study, mean_k)
+    _check_step(study, sysm, k.max(), t)
+    Phi, gam, H, h = transition_tables(sysm, k, mu, c0, t["dt_s"], study["dynamics.output_dof"])
+    # static equilibrium under the mean stiffness (minimum norm: the rigid mode stays at 0)
+    K_mean = sysm.K0 + mean_k * np.outer(sysm.g, sysm.g)
+    q0 = np.linalg.lstsq(K_mean, sysm.F, rcond=1e-13)[0]
+    q0[np.abs(q0) < 1e-12 * np.abs(q0).max()] = 0.0
+    x0 = np.concatenate([q0, np.zeros(8)])
+    per_revolution = t["steps_per_mesh"] * int(round(revolution * t["mesh_Hz"]))
+    steps_settle = int(math.ceil(settle / t["dt_s"] / index.size)) * index.size
+    steps_record = int(round(duration_s / revolution)) * per_revolution
+    out, _ = generated.zoh_simulate(Phi, gam, H, h, index, x0, steps_settle + steps_record)
+    rec = out[steps_settle:]
+    loss = int(np.sum(rec[:, 4] < 0))
+    if loss and study["dynamics.contact_loss"] == "error":
+        first = np.argmax(rec[:, 4] < 0) * t["dt_s"]
+        raise ArithmeticError(f"loss of tooth contact: the mesh force is negative at {loss} steps (first at "
+                              f"t = {first:.5f} s after settling); the linear model does not hold there")
+    time = np.arange(rec.shape[0]) * t["dt_s"]
+    return Response(time, *(rec[:, i] for i in range(len(OUTPUT_ROWS))), t, loss)
+
+
+def _check_step(study, sysm, k_max, t):
+    """The step must resolve the fastest oscillating mode (exact ZOH is stable at any step, but
+    a step beyond half its period would alias it)."""
+    K = sysm.K0 + k_max * np.outer(sysm.g, sysm.g)
+    w2 = np.linalg.eigvals(np.linalg.solve(sysm.M, K)).real
+    f_max = math.sqrt(max(w2.max(), 0.0)) / (2 * math.pi)
+    if t["dt_s"] * f_max > 0.25:
+        need = math.ceil(4 * f_max / t["mesh_Hz"])
+        raise StudyError(f"dynamics.steps_per_mesh_period = {t['steps_per_mesh']}: the step {t['dt_s'] * 1e6:.2f} us "
+                         f"does not resolve the {f_max:.0f} Hz mode; must be >= {need}")
