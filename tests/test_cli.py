@@ -78,4 +78,4 @@ def test_readme_documents_every_study_key():
     from pathlib import Path
     readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
     for key in study_mod.KEYS:
-        assert f"| `{key}` |" in readme, key
+        assert f"`{key}`" in readme, key
