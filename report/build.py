@@ -12,7 +12,7 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-from report import figures, thesis_tables, thesis_values, tvms
+from report import dynamics, dynamics_tables, figures, signals, thesis_tables, thesis_values, tvms
 
 
 def _table2(st):
@@ -44,6 +44,17 @@ def context(st, progress=print):
     for level in ("slight", "moderate", "severe"):
         case = st.with_overrides([("fault.pitting", level), ("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0)])
         crack_curves[f"{level} pitting"] = tvms.mesh_stiffness(case, passage)["stiffness"]
+    progress("dynamics: 13 cases (Tables 7-10)")
+    dyn = dynamics_tables.tables(st)
+    shown = {"healthy": st.with_overrides([("fault.crack_mm", 0.0), ("fault.pitting", "none")]),
+             "70 % crack + slight pitting": st.with_overrides([("fault.crack_mm", 3.72), ("fault.pitting", "slight")])}
+    histories, spectra = {}, {}
+    for label, case in shown.items():
+        r = dynamics.simulate(case, 2 * dynamics.timing(case)["fault_revolution_s"])
+        dt, x = signals.sampled(r, case)["displacement"]
+        histories[label] = (np.arange(x.size) * dt, x)
+        freqs, spectra[label] = signals.spectrum(x, dt)
+        timing = r.timing
     progress("figures")
     one = theta[theta < z["mesh_period_rad"]]
     return {
@@ -52,6 +63,13 @@ def context(st, progress=print):
         "tvms_svg": figures.tvms_figure(theta, curve, z, marks),
         "components_svg": figures.components_figure(one, {k: v[: len(one)] for k, v in curve.items()}),
         "fault_svg": figures.fault_figure(passage, crack_curves, z), "fault_tables": fault_tables,
+        "dyn": dyn, "timing": timing,
+        "history_svg": figures.response_figure(histories, 1e6, "displacement y (µm), mean removed"),
+        "spectrum_svg": figures.spectrum_figure(freqs, spectra, 1e6, "displacement amplitude (µm)",
+                                                timing["mesh_Hz"], timing["fault_rotation_Hz"]),
+        "cf_svg": figures.indicator_figure([r["case"] for r in dyn["table9"]],
+                                           [r["crest_factor_pct"]["computed"] for r in dyn["table9"]],
+                                           "crest factor change, displacement (%)"),
         "curve": (theta, curve), "degrees": math.degrees,
     }
 
@@ -65,6 +83,7 @@ def _write_data(ctx, out):
             w.writerow([f"{row[0]:.6f}", f"{row[1]:.6e}", int(row[2] > 0.5), f"{row[3]:.4f}", f"{row[4]:.4f}"])
     (out / "table2.json").write_text(json.dumps(ctx["table2"], indent=1) + "\n")
     (out / "tables3-5.json").write_text(json.dumps(ctx["fault_tables"], indent=1) + "\n")
+    (out / "tables7-10.json").write_text(json.dumps({k: v for k, v in ctx["dyn"].items()}, indent=1) + "\n")
 
 
 def build(st, outdir, progress=print):

@@ -4,6 +4,7 @@ import io
 import math
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -68,4 +69,47 @@ def fault_figure(theta_rad, curves, zones):
     ax.set_xlim(deg[0], deg[-1])
     ax.legend(fontsize=7, ncol=3, loc="lower center", bbox_to_anchor=(0.5, -0.5), frameon=False)
     ax.grid(alpha=0.3)
+    return _svg(fig)
+
+
+def response_figure(curves, unit_scale, ylabel):
+    """Time histories (label -> (t, x)) over the record."""
+    fig, ax = plt.subplots(figsize=(7.0, 2.8))
+    for label, (t, x) in curves.items():
+        ax.plot(t * 1e3, x * unit_scale, lw=0.8, label=label)
+    ax.set_xlabel("time after settling (ms)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3)
+    return _svg(fig)
+
+
+def spectrum_figure(freqs, amps, unit_scale, ylabel, f_mesh, f_side, f_max=4000.0):
+    """One-sided amplitude spectra (label -> amplitudes) with mesh harmonics and the first
+    sidebands marked."""
+    fig, ax = plt.subplots(figsize=(7.0, 2.8))
+    keep = freqs <= f_max
+    for label, a in reversed(list(amps.items())):          # the first (healthy) drawn on top
+        ax.semilogy(freqs[keep], np.maximum(a[keep] * unit_scale, 1e-12), lw=0.8, label=label)
+    h = 1
+    while h * f_mesh <= f_max:
+        ax.axvline(h * f_mesh, color="0.5", lw=0.6, ls="--")
+        for s in (-1, 1):
+            ax.axvline(h * f_mesh + s * f_side, color="C3", lw=0.4, ls=":")
+        h += 1
+    ax.set_xlabel("frequency (Hz); dashed: mesh harmonics, dotted: first sidebands")
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=max(1e-6, ax.get_ylim()[0]))
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3, which="both")
+    return _svg(fig)
+
+
+def indicator_figure(cases, values, ylabel):
+    """Bar chart of an indicator's % change over the 12 fault combinations."""
+    fig, ax = plt.subplots(figsize=(7.0, 2.6))
+    ax.bar(range(len(cases)), values, color="C0")
+    ax.set_xticks(range(len(cases)), cases, rotation=60, fontsize=7, ha="right")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, axis="y")
     return _svg(fig)
