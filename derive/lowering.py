@@ -31,6 +31,11 @@ _UNARY = {
     sp.atan: ca.atan, sp.exp: ca.exp, sp.log: ca.log, sp.floor: ca.floor, sp.Abs: ca.fabs,
     sp.sign: ca.sign,
 }
+#: n-ary sympy nodes folded pairwise into SX.
+_FOLDS = (
+    (sp.Add, lambda a, b: a + b), (sp.Mul, lambda a, b: a * b), (sp.And, ca.logic_and),
+    (sp.Or, ca.logic_or), (sp.Min, ca.fmin), (sp.Max, ca.fmax),
+)
 _RELATIONS = {
     sp.StrictLessThan: lambda a, b: a < b, sp.LessThan: lambda a, b: a <= b,
     sp.StrictGreaterThan: lambda a, b: a > b, sp.GreaterThan: lambda a, b: a >= b,
@@ -38,7 +43,7 @@ _RELATIONS = {
 }
 
 
-def gauss_legendre_rule(integrand, var, lower, upper):
+def gauss_legendre_rule(integrand, var):
     """(nodes as fractions in [0, 1], weights) of the rule used for one integral."""
     if integrand.is_polynomial(var):
         n = max(1, int(np.ceil((sp.degree(integrand, var) + 1) / 2)))
@@ -102,16 +107,12 @@ class Lowering:
             return ca.SX(0)
         if e.is_Number or e.is_NumberSymbol:
             return ca.SX(float(e))
-        if e.is_Add:
-            out = self(e.args[0])
-            for a in e.args[1:]:
-                out = out + self(a)
-            return out
-        if e.is_Mul:
-            out = self(e.args[0])
-            for a in e.args[1:]:
-                out = out * self(a)
-            return out
+        for kind, combine in _FOLDS:
+            if isinstance(e, kind):
+                out = self(e.args[0])
+                for a in e.args[1:]:
+                    out = combine(out, self(a))
+                return out
         if e.is_Pow:
             base, expo = e.args
             if expo == sp.S.Half:
@@ -129,32 +130,12 @@ class Lowering:
             for expr, c in reversed(branches):
                 out = ca.if_else(self(c), self(expr), out)
             return out
-        if isinstance(e, sp.And):
-            out = self(e.args[0])
-            for a in e.args[1:]:
-                out = ca.logic_and(out, self(a))
-            return out
-        if isinstance(e, sp.Or):
-            out = self(e.args[0])
-            for a in e.args[1:]:
-                out = ca.logic_or(out, self(a))
-            return out
         if isinstance(e, sp.ITE):
             return ca.if_else(self(e.args[0]), self(e.args[1]), self(e.args[2]))
         if isinstance(e, sp.Not):
             return ca.logic_not(self(e.args[0]))
         if type(e) in _RELATIONS:
             return _RELATIONS[type(e)](self(e.lhs), self(e.rhs))
-        if isinstance(e, sp.Min):
-            out = self(e.args[0])
-            for a in e.args[1:]:
-                out = ca.fmin(out, self(a))
-            return out
-        if isinstance(e, sp.Max):
-            out = self(e.args[0])
-            for a in e.args[1:]:
-                out = ca.fmax(out, self(a))
-            return out
         if e.func in _UNARY:
             return _UNARY[e.func](self(e.args[0]))
         if isinstance(e, sp.Integral):
@@ -170,7 +151,7 @@ class Lowering:
     def _integral(self, e):
         (var, lower, upper), = e.limits
         lo, hi = self(lower), self(upper)
-        nodes, weights = gauss_legendre_rule(e.function, var, lower, upper)
+        nodes, weights = gauss_legendre_rule(e.function, var)
         total = 0
         for t, w in zip(nodes, weights):
             total = total + float(w) * self._at(var, lo + (hi - lo) * float(t), e.function)

@@ -244,13 +244,14 @@ class Study:
 
     def _pair_geometry(self):
         v = self.values
-        p = dict(zip(generated.spec("pair_geometry")["parameters"], [0.0] * 18))
+        names = generated.spec("pair_geometry")["parameters"]
+        p = dict.fromkeys(names, 0.0)
         p.update(z1=v["pinion.teeth"], z2=v["gear.teeth"], m=v["pair.module_mm"] * 1e-3,
                  alpha0=math.radians(v["pair.pressure_angle_deg"]), ha=v["pair.addendum_coefficient"],
                  cc=v["pair.clearance_coefficient"], rho=v["pair.cutter_tip_radius_coefficient"],
                  r_int1=v["pinion.hub_bore_radius_mm"] * 1e-3, r_int2=v["gear.hub_bore_radius_mm"] * 1e-3,
                  driving=1.0 if v["pair.driving"] == "gear" else 0.0)
-        vec = np.array([p[n] for n in generated.spec("pair_geometry")["parameters"]])
+        vec = np.array([p[n] for n in names])
         out = generated.evaluate("pair_geometry", [0.0], vec)[0]
         return dict(zip(generated.spec("pair_geometry")["outputs"], out))
 

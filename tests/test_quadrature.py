@@ -24,7 +24,7 @@ def test_rule_meets_1e10_at_tip_and_mid_contact(component, z):
     expr = EXPRS[component].subs(SUBS)
     f_np = sp.lambdify((beam.alpha, beam.alpha1, beam.alpha2), expr, "numpy")
     f_mp = sp.lambdify((beam.alpha, beam.alpha1, beam.alpha2), expr, "mpmath")
-    nodes, weights = gauss_legendre_rule(expr, beam.alpha, None, None)
+    nodes, weights = gauss_legendre_rule(expr, beam.alpha)
     a1_tip, a2 = tip_load_angle(z)
     mp.mp.dps = 30
     for a1 in (a1_tip, 0.5 * a1_tip, 0.01):
