@@ -221,7 +221,7 @@ class Study:
     def option_codes(self):
         return {k: _CODES[k][self.values[k]] for k in _CODES}
 
-    def mesh_parameters(self, load_N=None):
+    def mesh_parameters(self):
         """The SI parameter vector of generated ``mesh_stiffness`` (and ``pair_geometry``)."""
         v, codes = self.values, self.option_codes()
         named = {
@@ -231,7 +231,7 @@ class Study:
             "r_int1": v["pinion.hub_bore_radius_mm"] * 1e-3, "r_int2": v["gear.hub_bore_radius_mm"] * 1e-3,
             "ha": v["pair.addendum_coefficient"], "cc": v["pair.clearance_coefficient"],
             "rho": v["pair.cutter_tip_radius_coefficient"],
-            "F": self.line_of_action_load() if load_N is None else load_N,
+            "F": self.line_of_action_load(),
             "lam": v["model.lambda"], "driving": codes["pair.driving"], "hertz_form": codes["model.hertz"],
             "uf_convention": codes["model.fillet_uf"], "plane_strain": codes["model.plane"],
         }
