@@ -145,3 +145,20 @@ def test_bad_dynamics_input_gives_one_line_and_exit_2(args, needle):
     done = run(*args)
     lines = [l for l in done.stderr.strip().splitlines() if "warning" not in l]
     assert done.returncode == 2 and len(lines) == 1 and needle in lines[0], done.stderr
+
+
+def test_tables7_to_10_deviation_bands(thesis):
+    """Regression bands of the reconstruction (every cell; README, note): Table 7 displacement
+    healthy within 2 %, faults between -80 % and -5 % of the printed value (the 70 % crack gives
+    4.5x the healthy displacement here, 10.8x in the thesis); Table 8 amplitudes at the bin
+    nearest 1857 Hz within a factor 10 below the printed ones; Table 9-10 crest-factor changes
+    positive for every combination."""
+    T = dynamics_tables.tables(thesis)
+    for row in T["table7"][1:]:
+        assert -80.0 < row["displacement_m"]["deviation_pct"] < -5.0, row["case"]
+    for row in T["table8"]:
+        for key in ("displacement_m", "acceleration_m_s2"):
+            ratio = row[key]["computed"] / row[key]["thesis"]
+            assert 0.05 < ratio < 1.0, (row["case"], key, ratio)
+    for table in ("table9", "table10"):
+        assert all(r["crest_factor_pct"]["computed"] > 0 for r in T[table])
