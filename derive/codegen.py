@@ -17,7 +17,7 @@ from pathlib import Path
 import casadi as ca
 import jinja2
 
-from derive import dynamics, foundation, mesh
+from derive import catalogue, dynamics, foundation, mesh
 from derive.lowering import NODES_PER_PANEL, PANELS, Lowering
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -132,6 +132,7 @@ def generate(outdir):
         "sainsot_validity": foundation.VALIDITY,
     }
     (outdir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
+    (outdir / "formulas.json").write_text(json.dumps(catalogue.latex_entries(), indent=1, ensure_ascii=False) + "\n")
     (outdir / "__init__.py").write_text(_render("loader.py.j2", digest=digest))
     return manifest
 

@@ -1,18 +1,27 @@
-"""Build the report of a study into a directory: HTML with inline SVG figures, and the data
-behind it (CSV, JSON). The output directory is replaced only when the whole build succeeded.
+"""Build the report of a study into a directory: one HTML file with inline SVG figures and
+formulas, the same HTML typeset to PDF by WeasyPrint, and the data behind it (CSV, JSON).
+
+The output directory is replaced only when the whole build succeeded; a finished build is kept
+in a cache keyed by the study, the generated code and the report code, so that an unchanged
+rebuild is a copy.
 """
 import csv
+import hashlib
 import json
 import math
 import os
 import shutil
 import tempfile
+from importlib import resources
 from pathlib import Path
 
 import jinja2
 import numpy as np
 
-from report import dynamics, dynamics_tables, figures, signals, thesis_tables, thesis_values, tvms
+import generated
+from report import dynamics, dynamics_tables, figures, formulas, signals, thesis_tables, thesis_values, tvms
+
+FORMATS = ("html", "pdf")
 
 
 def _table2(st):
@@ -71,7 +80,57 @@ def context(st, progress=print):
                                            [r["crest_factor_pct"]["computed"] for r in dyn["table9"]],
                                            "crest factor change, displacement (%)"),
         "curve": (theta, curve), "degrees": math.degrees,
+        "table1": _table1(st), "table6": _table6(st), "formulas": formulas.appendix(),
     }
+
+
+def _table1(st):
+    """Table 1: the study's pair beside the thesis's."""
+    v = st.values
+    rows = [("Number of teeth", v["pinion.teeth"], v["gear.teeth"], "19 / 48"),
+            ("Module (mm)", v["pair.module_mm"], v["pair.module_mm"], "3.175"),
+            ("Pressure angle (°)", v["pair.pressure_angle_deg"], v["pair.pressure_angle_deg"], "20"),
+            ("Face width (mm)", v["pair.face_width_mm"], v["pair.face_width_mm"], "16"),
+            ("Young's modulus (Pa)", v["material.youngs_modulus_Pa"], v["material.youngs_modulus_Pa"], "2.068e11"),
+            ("Poisson's ratio", v["material.poisson_ratio"], v["material.poisson_ratio"], "0.3"),
+            ("Hub bore radius (mm)", v["pinion.hub_bore_radius_mm"], v["gear.hub_bore_radius_mm"], "17 / 43")]
+    return [{"name": n, "pinion": a, "gear": b, "thesis": t} for n, a, b, t in rows]
+
+
+def _table6(st):
+    """Table 6: the dynamics parameters used beside the printed ones, with the corrections."""
+    used = dynamics.parameters(st)
+    printed = dynamics.PRESETS["table6"]
+    reasons = {
+        "I_driving": "the printed I1 = 4.3659e-4 is 1/2 0.96 r_19T^2: it belongs to the 19T, not to the 2.88 kg gear",
+        "I_driven": "the printed I2 = 8.3602e-4 is a x10 misprint of 1/2 2.88 r_48T^2 = 8.3613e-3",
+        "k_r": "6.56e8 N/m in Wu 2008, Mohammed 2015 and later replications",
+        "c_r": "1.8e5 gives a damping ratio of 3.6-11 (over-damped); 1.8e3 in later replications",
+        "c_s": "printed 5e5 'N s/m' is 6e4 x critical for N m s/rad; the lineage uses a light value",
+    }
+    names = {"m_driving": "driving (48T) gear mass (kg)", "I_driving": "driving gear inertia (kg m²)",
+             "m_driven": "driven (19T) gear mass (kg)", "I_driven": "driven gear inertia (kg m²)",
+             "I_m": "motor inertia (kg m²)", "I_b": "load inertia (kg m²)", "k_r": "bearing stiffness (N/m)",
+             "c_r": "bearing damping (N s/m)", "k_s": "shaft torsional stiffness (N m/rad)", "c_s": "shaft damping (N m s/rad)"}
+    return [{"name": names[k], "used": used[k], "printed": printed[k],
+             "reason": reasons.get(k, "") if used[k] != printed[k] else ""} for k in names]
+
+
+def cache_key(st, formats):
+    """Hash of the study, the generated code and the report package (code and templates)."""
+    h = hashlib.sha256(json.dumps(st.values, sort_keys=True, default=str).encode())
+    h.update(generated.SOURCE_HASH.encode())
+    h.update(",".join(formats).encode())
+    base = resources.files("report")
+    for path in sorted(Path(str(base)).rglob("*")):
+        if path.is_file() and path.suffix in {".py", ".j2", ".toml"}:
+            h.update(path.read_bytes())
+    return h.hexdigest()[:24]
+
+
+def _report_cache(key):
+    root = Path(os.environ.get("GEARFAULT_CACHE", Path.home() / ".cache" / "gearfault"))
+    return root / "reports" / key
 
 
 def _write_data(ctx, out):
@@ -86,20 +145,47 @@ def _write_data(ctx, out):
     (out / "tables7-10.json").write_text(json.dumps({k: v for k, v in ctx["dyn"].items()}, indent=1) + "\n")
 
 
-def build(st, outdir, progress=print):
-    """Render the report of study ``st`` into ``outdir`` (atomically replaced); returns its index."""
-    outdir = Path(outdir)
+def _render(st, tmp, formats, progress):
     ctx = context(st, progress)
     env = jinja2.Environment(loader=jinja2.PackageLoader("report", "templates"), autoescape=True,
                              undefined=jinja2.StrictUndefined)
     progress("HTML")
     html = env.get_template("report.html.j2").render(**ctx)
+    (tmp / "index.html").write_text(html)
+    _write_data(ctx, tmp)
+    if "pdf" in formats:
+        progress("PDF (WeasyPrint)")
+        import logging
+        logging.getLogger("fontTools").setLevel(logging.ERROR)
+        from weasyprint import HTML
+        HTML(string=html, base_url=str(tmp)).write_pdf(tmp / "report.pdf")
+    if "html" not in formats:
+        (tmp / "index.html").unlink()
+
+
+def build(st, outdir, progress=print, formats=FORMATS, use_cache=True):
+    """Render the report of study ``st`` into ``outdir`` (atomically replaced); returns the
+    output directory."""
+    outdir = Path(outdir)
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise ValueError(f"--format {','.join(formats)}: must be a comma-separated subset of {','.join(FORMATS)}")
     outdir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".report-", dir=outdir.parent))
     tmp.chmod(0o755)
     try:
-        (tmp / "index.html").write_text(html)
-        _write_data(ctx, tmp)
+        cached = _report_cache(cache_key(st, formats))
+        if use_cache and cached.is_dir():
+            progress(f"unchanged: copying the cached build {cached.name}")
+            shutil.rmtree(tmp)
+            shutil.copytree(cached, tmp)
+        else:
+            _render(st, tmp, formats, progress)
+            if use_cache:
+                staging = Path(tempfile.mkdtemp(prefix=".staging-", dir=_ensure(cached.parent)))
+                shutil.copytree(tmp, staging, dirs_exist_ok=True)
+                shutil.rmtree(cached, ignore_errors=True)
+                os.replace(staging, cached)
         old = None
         if outdir.exists():
             old = outdir.with_name(outdir.name + ".old")
@@ -111,4 +197,9 @@ def build(st, outdir, progress=print):
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return outdir / "index.html"
+    return outdir
+
+
+def _ensure(path):
+    path.mkdir(parents=True, exist_ok=True)
+    return path

@@ -55,6 +55,8 @@ def _parser():
     r = sub.add_parser("report", help="build the report of a study (HTML, figures, tables)")
     _common(r)
     r.add_argument("--out", default="out/report", help="output directory (replaced only when the build succeeds)")
+    r.add_argument("--format", default="html,pdf", help="comma-separated subset of html,pdf (default: both)")
+    r.add_argument("--no-cache", action="store_true", help="rebuild even if an identical build is cached")
     return ap
 
 
@@ -174,7 +176,9 @@ def _calibrate(args, st):
 
 def _report(args, st):
     from report import build
-    path = build.build(st, args.out, progress=lambda msg: print(f"[report] {msg}", file=sys.stderr))
+    formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
+    path = build.build(st, args.out, progress=lambda msg: print(f"[report] {msg}", file=sys.stderr, flush=True),
+                       formats=formats, use_cache=not args.no_cache)
     print(path)
 
 

@@ -1,5 +1,6 @@
 """Matplotlib figures of the report, returned as SVG text (paths for glyphs, fixed hash salt:
 byte-stable output)."""
+import hashlib
 import io
 import math
 
@@ -13,10 +14,14 @@ matplotlib.rcParams.update({"svg.fonttype": "path", "svg.hashsalt": "gearfault",
 
 
 def _svg(fig):
+    """SVG text of a figure; its ids get a prefix from the content's hash so that several
+    figures inlined in one page do not define the same glyph ids twice."""
     buf = io.StringIO()
     fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
     plt.close(fig)
-    return buf.getvalue()
+    text = buf.getvalue()
+    prefix = "f" + hashlib.sha1(text.encode()).hexdigest()[:8] + "-"
+    return text.replace('id="', f'id="{prefix}').replace('href="#', f'href="#{prefix}').replace("url(#", f"url(#{prefix}")
 
 
 def tvms_figure(theta_rad, result, zones, marks=()):
