@@ -53,6 +53,12 @@ def context(st, progress=print):
     for level in ("slight", "moderate", "severe"):
         case = st.with_overrides([("fault.pitting", level), ("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0)])
         crack_curves[f"{level} pitting"] = tvms.mesh_stiffness(case, passage)["stiffness"]
+    compound = {}
+    for level in ("slight", "moderate", "severe"):
+        compound[f"{level} pitting"] = {
+            f"{row[1]:.2f} mm crack": tvms.mesh_stiffness(st.with_overrides(
+                [("fault.crack_mm", row[1]), ("fault.crack_percent", 0.0), ("fault.pitting", level)]), passage)["stiffness"]
+            for row in thesis_values.TABLE3}
     progress("dynamics: 13 cases (Tables 7-10)")
     dyn = dynamics_tables.tables(st)
     shown = {"healthy": st.with_overrides([("fault.crack_mm", 0.0), ("fault.pitting", "none")]),
@@ -72,6 +78,7 @@ def context(st, progress=print):
         "tvms_svg": figures.tvms_figure(theta, curve, z, marks),
         "components_svg": figures.components_figure(one, {k: v[: len(one)] for k, v in curve.items()}),
         "fault_svg": figures.fault_figure(passage, crack_curves, z), "fault_tables": fault_tables,
+        "compound_svg": figures.compound_figure(passage, compound, z),
         "dyn": dyn, "timing": timing,
         "history_svg": figures.response_figure(histories, 1e6, "displacement y (µm), mean removed"),
         "spectrum_svg": figures.spectrum_figure(freqs, spectra, 1e6, "displacement amplitude (µm)",

@@ -118,3 +118,22 @@ def indicator_figure(cases, values, ylabel):
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3, axis="y")
     return _svg(fig)
+
+
+def compound_figure(theta_rad, panels, zones):
+    """TVMS over the faulty tooth's passage for the 12 compound faults: one panel per pitting
+    level (title -> {label: stiffness})."""
+    deg = [math.degrees(t) for t in theta_rad]
+    fig, axes = plt.subplots(1, len(panels), figsize=(7.2, 2.6), sharey=True)
+    period, double = math.degrees(zones["mesh_period_rad"]), math.degrees(zones["double_zone_rad"])
+    for ax, (title, curves) in zip(axes, panels.items()):
+        for label, k in curves.items():
+            ax.plot(deg, k / 1e8, lw=0.9, label=label)
+        for start in (0.0, period):
+            ax.axvspan(start, min(start + double, deg[-1]), color="0.92", lw=0)
+        ax.set_title(title, fontsize=8)
+        ax.set_xlabel("rotation (°)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("mesh stiffness (×10⁸ N/m)")
+    axes[-1].legend(fontsize=6, loc="lower right")
+    return _svg(fig)
