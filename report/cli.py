@@ -50,6 +50,12 @@ def _parser():
     d.add_argument("--probe-hz", type=float, default=1857.0, metavar="F", help="frequency whose amplitude is reported (thesis: 1857 Hz)")
     d.add_argument("--json", action="store_true", help="print one JSON object")
     d.add_argument("--save", metavar="FILE", help="save the signals (.npz, .csv or .mat)")
+    w = sub.add_parser("sweep", help="fault-severity sweep into a labelled dataset (Dask)")
+    w.add_argument("spec", nargs="?", help="sweep spec (TOML); see README 'Sweeps'")
+    w.add_argument("--out", help="dataset directory (resumed when it exists)")
+    w.add_argument("--workers", type=int, default=1, help="workers of the embedded Dask LocalCluster")
+    w.add_argument("--scheduler", help="address of an existing Dask scheduler instead")
+    w.add_argument("--summary", metavar="DIR", help="plot indicators against severity for a finished dataset")
     c = sub.add_parser("calibrate", help="calibrate model.lambda against the thesis's Table 2 Q point")
     _common(c)
     r = sub.add_parser("report", help="build the report of a study (HTML, figures, tables)")
@@ -182,6 +188,21 @@ def _report(args, st):
     print(path)
 
 
+def _sweep(args):
+    from report import sweep
+    if args.summary:
+        print(sweep.summary(args.summary))
+        return
+    if not args.spec or not args.out:
+        raise study_mod.StudyError("sweep: give SPEC.toml and --out DIR (or --summary DIR)")
+    if args.workers < 1:
+        raise study_mod.StudyError(f"--workers = {args.workers}: must be >= 1")
+    path = sweep.run(args.spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                     progress=lambda msg: print(f"[sweep] {msg}", file=sys.stderr, flush=True))
+    if path is not None:
+        print(path)
+
+
 def _format_warning(message, category, filename, lineno, file=None, line=None):
     return f"gearfault: warning: {message}\n"
 
@@ -190,6 +211,9 @@ def main(argv=None):
     args = _parser().parse_args(argv)
     warnings.formatwarning = _format_warning
     try:
+        if args.command == "sweep":
+            _sweep(args)
+            return 0
         extra = fault_overrides(args) if args.command in ("tvms", "simulate") else []
         if args.command == "simulate" and args.save:
             from pathlib import Path

@@ -137,3 +137,21 @@ def compound_figure(theta_rad, panels, zones):
     axes[0].set_ylabel("mesh stiffness (×10⁸ N/m)")
     axes[-1].legend(fontsize=6, loc="lower right")
     return _svg(fig)
+
+
+def sweep_figure(table):
+    """Crest factor, sideband index and maximum of displacement and acceleration against the
+    crack length, one series per pitting level."""
+    metrics = [("displacement.crest_factor", "CF, displacement"), ("acceleration.crest_factor", "CF, acceleration"),
+               ("displacement.sideband_index", "SI, displacement (m)"), ("acceleration.sideband_index", "SI, acceleration (m/s²)")]
+    fig, axes = plt.subplots(2, 2, figsize=(7.2, 5.0))
+    for ax, (col, label) in zip(axes.ravel(), metrics):
+        for level, group in table.groupby("label.pitting"):
+            g = group.sort_values("label.crack_mm")
+            ax.plot(g["label.crack_mm"], g[col], "o-", ms=3, lw=0.8, label=str(level))
+        ax.set_xlabel("crack length (mm)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, title="pitting", title_fontsize=7)
+    fig.tight_layout()
+    return _svg(fig)
