@@ -21,7 +21,8 @@ Every sample is content-addressed (sha256 of its parameters and the generated co
 its signals (`samples/<id>.npz`) and its row (`samples/<id>.json`) are written atomically by
 the worker, so a repeated or interrupted run resumes without recomputing or duplicating, and
 Dask retries the task of a worker that died. The dataset is then assembled from the sample
-files: `samples.parquet` (one row per sample: parameters, labels, indicators, TVMS minimum),
+files: `samples.parquet` (one row per sample: every study key `study.*`, the varied parameters
+`param.*`, labels, indicators, TVMS minimum),
 `signals.h5` (one group per sample id, chunked and compressed datasets `displacement_m`,
 `acceleration_m_s2` with the sampling rate as an attribute) and `manifest.json` (toolkit
 version, code hash, spec).
@@ -175,6 +176,7 @@ def run_sample(task):
         for key, value in signals.indicators(x, stride * dt, t["mesh_Hz"], t["fault_rotation_Hz"]).items():
             row[f"{name.split('_')[0]}.{key}"] = value
         row[f"{name.split('_')[0]}.max"] = float(np.max(np.abs(x - x.mean())))
+    row.update({f"study.{k}": (json.dumps(v) if isinstance(v, list) else v) for k, v in st.values.items()})
     row.update({
         "label.fault_member": st["fault.gear"], "label.crack_mm": st.fault.crack_m * 1e3,
         "label.pitting": st["fault.pitting"], "label.pits": len(st.fault.pits), "label.faulty": st.fault.any,
