@@ -18,11 +18,11 @@ def _eq(lhs, rhs):
 def entries():
     """[(name, equation, source, derive function)]."""
     z, m, a0, ha, cc, rho = (sym(n) for n in ("z", "m", "alpha0", "ha", "cc", "rho"))
-    a, a1, a2, Rb, Rf = beam.alpha, beam.alpha1, beam.alpha2, beam.Rb, beam.Rf
+    a, a1, a2, Rb = beam.alpha, beam.alpha1, beam.alpha2, beam.Rb
     z1, z2 = sym("z1"), sym("z2")
     tian = beam.tian_closed_forms()
     seg = beam.root_segment_closed_forms()
-    Fi, Lsym = sym("Fi"), sym("L")
+    Fi = sym("Fi")
     hx, hq, hp, lost, top = sp.symbols("h_x h_q h_p Delta\\ L top", positive=True)
     A, I = compound.section(hx, top, lost, hp)
     S, Sp, rp, n = sp.symbols("S S_p r_p n", positive=True)

@@ -1,14 +1,16 @@
 """The ``gearfault`` console script.
 
-    gearfault tvms [--study NAME|PATH] [--set KEY=VALUE ...] [--at-deg A ...] [--points N] [--json]
+    gearfault tvms [--study NAME|PATH] [--set KEY=VALUE ...] [--at-deg A ...] [--points N]
+                   [--crack PCT | --crack-mm MM] [--pitting LEVEL] [--json]
+    gearfault simulate [study and fault options] [--duration S] [--probe-hz F] [--json] [--save FILE]
     gearfault calibrate [--study ...] [--set ...]        lambda that meets Table 2's Q
-    gearfault report [--study ...] [--set ...] [--out DIR]
+    gearfault report [--study ...] [--set ...] [--out DIR] [--format html,pdf] [--no-cache]
+    gearfault sweep SPEC.toml --out DIR [--workers N | --scheduler ADDRESS]; gearfault sweep --summary DIR
 
 Bad input ends with one line ``gearfault: error: ...`` naming the key and exit status 2.
 """
 import argparse
 import json
-import math
 import sys
 import warnings
 
@@ -28,6 +30,12 @@ def _common(p):
                    help="override a study key (repeatable), e.g. --set pair.module_mm=3.2")
 
 
+def _fault_flags(p):
+    p.add_argument("--crack", type=float, metavar="PCT", help="crack length, percent of fault.crack_max, in (0, 100]")
+    p.add_argument("--crack-mm", type=float, metavar="MM", help="crack length in mm")
+    p.add_argument("--pitting", choices=("none", "slight", "moderate", "severe"), help="thesis pitting layout")
+
+
 def _parser():
     ap = _Parser(prog="gearfault", description="Spur-gear mesh stiffness and fault dynamics.")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -36,15 +44,11 @@ def _parser():
     t.add_argument("--at-deg", nargs="+", type=float, metavar="A",
                    help="driving-gear rotation angles (deg) from the engagement of a tooth pair, as the thesis's Q and P")
     t.add_argument("--points", type=int, help="evenly spaced samples over one revolution of the driving gear")
-    t.add_argument("--crack", type=float, metavar="PCT", help="crack length, percent of fault.crack_max, in (0, 100]")
-    t.add_argument("--crack-mm", type=float, metavar="MM", help="crack length in mm")
-    t.add_argument("--pitting", choices=("none", "slight", "moderate", "severe"), help="thesis pitting layout")
+    _fault_flags(t)
     t.add_argument("--json", action="store_true", help="print one JSON object")
     d = sub.add_parser("simulate", help="8-DOF gear-rotor response, spectra and indicators")
     _common(d)
-    d.add_argument("--crack", type=float, metavar="PCT", help="crack length, percent of fault.crack_max, in (0, 100]")
-    d.add_argument("--crack-mm", type=float, metavar="MM", help="crack length in mm")
-    d.add_argument("--pitting", choices=("none", "slight", "moderate", "severe"), help="thesis pitting layout")
+    _fault_flags(d)
     d.add_argument("--duration", type=float, default=None, metavar="S",
                    help="recorded time after settling, whole revolutions of the fault member (default: 2)")
     d.add_argument("--probe-hz", type=float, default=1857.0, metavar="F", help="frequency whose amplitude is reported (thesis: 1857 Hz)")

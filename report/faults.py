@@ -115,7 +115,7 @@ def _check_pits(study, pits, member_index):
     key = "fault.pits" if study["fault.pitting"] == "custom" else "fault.pitting"
     g = study.geometry
     L = study["pair.face_width_mm"]
-    rb, a2 = g[f"base_radius{member_index}"], g[f"alpha2_{member_index}"]
+    rb = g[f"base_radius{member_index}"]
     rf = g[f"root_radius{member_index}"]
     s_root = 0.0 if rf < rb else rb * (math.sqrt((rf / rb) ** 2 - 1)) ** 2 / 2
     s_tip, s_pitch = g[f"tip_arc{member_index}"], g[f"pitch_arc{member_index}"]

@@ -30,7 +30,6 @@ version, code hash, spec).
 import hashlib
 import itertools
 import json
-import math
 import os
 import tomllib
 from importlib import metadata
@@ -39,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 import generated
-from report import dynamics, signals, study as study_mod, thesis_tables, tvms
+from report import dynamics, signals, study as study_mod, thesis_tables
 from report.study import StudyError
 
 MEASUREMENT = {"sample_rate_Hz": (1.0, 1e7), "revolutions": (1, 1000), "snr_dB": (-20.0, 200.0)}

@@ -6,7 +6,6 @@ import sympy as sp
 
 import generated
 from derive import beam, geometry
-from derive.symbols import sym
 
 
 def test_general_energy_form_reduces_to_tian_integrands():

@@ -1,7 +1,6 @@
 """Benchmark (``invoke bench``; not part of the normal test run): the thesis pair's TVMS over one
 revolution of the driving gear at 0.01 deg (36,000 angles), generated C against a plain
 scipy.integrate.quad + brentq evaluation of the same sympy formulas, measured side by side."""
-import math
 import subprocess
 import sys
 import time

@@ -11,7 +11,7 @@ import sympy as sp
 import generated
 from derive import compound
 from derive.symbols import sym
-from report import faults, study as study_mod, thesis_tables, thesis_values, tvms
+from report import faults, thesis_tables, tvms
 
 L = sym("L")
 
