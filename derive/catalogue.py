@@ -23,7 +23,7 @@ def entries():
     tian = beam.tian_closed_forms()
     seg = beam.root_segment_closed_forms()
     Fi = sym("Fi")
-    hx, hq, hp, lost, top = sp.symbols("h_x h_q h_p Delta\\ L top", positive=True)
+    hx, hq, hp, lost, top = sp.symbols(r"h_x h_q h_p \Delta{}L y_{top}", positive=True)
     A, I = compound.section(hx, top, lost, hp)
     S, Sp, rp, n = sp.symbols("S S_p r_p n", positive=True)
     M, C, K, F = dynamics.matrix_form()
@@ -44,7 +44,10 @@ def entries():
         ("axial compliance (involute)", _eq("1/k_a", sp.Integral(tian["axial"], (a, -a1, a2))), "Tian 2004; Wu et al. 2008", "beam.involute_compliances"),
         ("bending compliance (root segment)", _eq("1/k_{b,rb}", seg["bending"]), "Liang et al. 2014", "beam.root_segment_compliances"),
         ("shear compliance (root segment)", _eq("1/k_{s,rb}", seg["shear"]), "Liang et al. 2014 (1/R_b restored)", "beam.root_segment_compliances"),
-        ("fillet foundation", _eq("1/k_f", foundation.foundation_compliance(uf, Sf, hf, tf)), "Sainsot, Velex & Duverger 2004, Eq. 4", "foundation.foundation_compliance"),
+        ("fillet foundation", _eq("1/k_f", foundation.foundation_compliance(uf, Sf, hf, tf, sp.symbols("L^* M^* P^* Q^*"))),
+         "Sainsot, Velex & Duverger 2004, Eq. 4", "foundation.foundation_compliance"),
+        ("fillet-foundation coefficients", _eq("X^*", foundation.coefficient("L", hf, tf, sp.symbols("A_i B_i C_i D_i E_i F_i"))),
+         "Sainsot et al. 2004, Eq. 5 and Table 1 (X* = L*, M*, P*, Q*)", "foundation.coefficient"),
         ("lambda correction", _eq("K_f", foundation.double_contact_factor(sp.Symbol("n_2")) ** -1 * sp.Symbol("k_f")), "thesis §2.2", "foundation.double_contact_factor"),
         ("Hertz, linear", _eq("k_h", hertz.stiffness("linear")), "Yang & Lin 1987", "hertz.stiffness"),
         ("Hertz, nonlinear", _eq("k_h", hertz.stiffness("nonlinear")), "Palmgren line contact (formulas.md §4)", "hertz.stiffness"),
@@ -98,6 +101,8 @@ def latex_entries():
     out = []
     for name, eq, source, where in entries():
         generated, tests = TRACE[where.split(".")[0]]
-        out.append({"name": name, "latex": sp.latex(eq), "source": source, "derive": where,
+        # rationals shown as decimals (51/40 -> 1.275, exponent 9/10 -> 0.9), from the same expression
+        shown = eq.xreplace({r: sp.Float(r, 4) for r in eq.atoms(sp.Rational) if not r.is_Integer and r.q > 2})
+        out.append({"name": name, "latex": sp.latex(shown), "source": source, "derive": where,
                     "generated": generated, "tests": tests, "status": STATUS.get(name, "as in the source")})
     return out

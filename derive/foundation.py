@@ -29,15 +29,17 @@ VALIDITY = {"h_f": (1.4, 7.0), "theta_f": (0.01, 0.12)}
 UF_CONVENTIONS = {"centreline": 0, "contact": 1, "radial": 2}
 
 
-def coefficient(name, h_f, theta_f):
-    """X*(h_f, theta_f) = A/theta_f^2 + B h_f^2 + C h_f/theta_f + D/theta_f + E h_f + F."""
-    A, B, C, D, Ec, F = (sp.Float(c) for c in COEFFICIENTS[name])
+def coefficient(name, h_f, theta_f, values=None):
+    """X*(h_f, theta_f) = A/theta_f^2 + B h_f^2 + C h_f/theta_f + D/theta_f + E h_f + F with the
+    Table 1 values of X* = name (or the given symbols A..F)."""
+    A, B, C, D, Ec, F = values if values is not None else (sp.Float(c) for c in COEFFICIENTS[name])
     return A / theta_f ** 2 + B * h_f ** 2 + C * h_f / theta_f + D / theta_f + Ec * h_f + F
 
 
-def foundation_compliance(u_f, S_f, h_f, theta_f):
-    """1/k_f of Sainsot et al. (2004), Eq. 4, with the load angle a_m = alpha_1."""
-    Ls, Ms, Ps, Qs = (coefficient(n, h_f, theta_f) for n in "LMPQ")
+def foundation_compliance(u_f, S_f, h_f, theta_f, coefficients=None):
+    """1/k_f of Sainsot et al. (2004), Eq. 4, with the load angle a_m = alpha_1; ``coefficients``
+    (L*, M*, P*, Q*) default to the fitted polynomials."""
+    Ls, Ms, Ps, Qs = coefficients if coefficients is not None else (coefficient(n, h_f, theta_f) for n in "LMPQ")
     r = u_f / S_f
     return sp.cos(alpha1) ** 2 / (E * L) * (Ls * r ** 2 + Ms * r + Ps * (1 + Qs * sp.tan(alpha1) ** 2))
 
