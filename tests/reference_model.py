@@ -11,7 +11,7 @@ import sympy as sp
 from scipy.integrate import IntegrationWarning, quad
 from scipy.optimize import brentq
 
-from derive import mesh
+from derive import dynamics, mesh
 from derive.special import BrokenIntegral, RisingRoot
 
 _ids = itertools.count()
@@ -133,9 +133,9 @@ class ReferenceModel:
 
 
 def reference_models():
-    """ReferenceModel for each of derive.mesh.MODELS, callees first."""
+    """ReferenceModel for each model that codegen builds, callees first."""
     built = {}
-    for make in mesh.MODELS:
+    for make in mesh.MODELS + dynamics.MODELS:
         model = make()
         built[model.name] = ReferenceModel(model, built)
     return built

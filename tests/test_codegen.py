@@ -89,3 +89,22 @@ def test_generated_folder_is_current(tmp_path):
 def test_bad_parameter_vector_is_refused(thesis):
     with pytest.raises(ValueError, match="parameters must have 18"):
         generated.evaluate("mesh_stiffness", [0.0], thesis.mesh_parameters()[:5])
+
+
+def test_dynamics_matrices_equal_the_sympy_model(reference, rng):
+    names = generated.spec("dynamics_matrices")["parameters"]
+    for _ in range(3):
+        p = rng.uniform(0.1, 10.0, len(names))
+        p[names.index("phi")] = rng.uniform(0, 0.5)
+        ours = generated.evaluate("dynamics_matrices", [0.0], p)[0]
+        ref = reference["dynamics_matrices"](0.0, p)
+        assert np.max(np.abs(ours - ref)) <= 1e-13 * np.max(np.abs(ref))
+
+
+def test_flank_point_equals_the_sympy_model(reference, thesis):
+    from report import faults
+    p = faults.tooth_vector(thesis, 1)
+    arcs = np.linspace(0.0, thesis.geometry["tip_arc1"], 7)
+    ours = generated.evaluate("flank_point", arcs, p)
+    ref = np.array([reference["flank_point"](s, p) for s in arcs])
+    assert rel_err(ours, ref) < 1e-13
