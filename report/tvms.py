@@ -14,7 +14,6 @@ from report import faults, iso6336
 
 OUTPUTS = generated.spec("mesh_stiffness")["outputs"]
 FAULTY_OUTPUTS = generated.spec("faulty_mesh_stiffness")["outputs"]
-COMPONENTS = ("bending", "shear", "axial", "fillet", "hertz")
 
 
 class SainsotRangeWarning(UserWarning):
