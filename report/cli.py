@@ -10,6 +10,7 @@
 Bad input ends with one line ``gearfault: error: ...`` naming the key and exit status 2.
 """
 import argparse
+import importlib.util
 import json
 import sys
 import warnings
@@ -194,6 +195,10 @@ def _report(args, st):
 
 def _sweep(args):
     from report import sweep
+    missing = [m for m in ("distributed", "pandas", "pyarrow", "h5py") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise study_mod.StudyError(f"sweep: needs the [sweep] extra ({', '.join(missing)} missing): "
+                                   "pip install -e '.[sweep]'")
     if args.summary:
         print(sweep.summary(args.summary))
         return
