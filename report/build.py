@@ -19,7 +19,7 @@ import jinja2
 import numpy as np
 
 import generated
-from report import dynamics, dynamics_tables, figures, formulas, signals, thesis_tables, thesis_values, tvms
+from report import dynamics, dynamics_tables, faults, figures, formulas, signals, thesis_tables, thesis_values, tvms
 
 FORMATS = ("html", "pdf")
 
@@ -48,21 +48,19 @@ def context(st, progress=print):
     passage = thesis_tables.passage(st)
     crack_curves = {"healthy": tvms.mesh_stiffness(st, passage)["stiffness"]}
     for row in thesis_values.TABLE3:
-        case = st.with_overrides([("fault.crack_mm", row[1]), ("fault.crack_percent", 0.0), ("fault.pitting", "none")])
+        case = faults.case(st, crack_mm=row[1])
         crack_curves[f"crack {row[1]:.2f} mm"] = tvms.mesh_stiffness(case, passage)["stiffness"]
     for level in ("slight", "moderate", "severe"):
-        case = st.with_overrides([("fault.pitting", level), ("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0)])
+        case = faults.case(st, pitting=level)
         crack_curves[f"{level} pitting"] = tvms.mesh_stiffness(case, passage)["stiffness"]
     compound = {}
     for level in ("slight", "moderate", "severe"):
         compound[f"{level} pitting"] = {
-            f"{row[1]:.2f} mm crack": tvms.mesh_stiffness(st.with_overrides(
-                [("fault.crack_mm", row[1]), ("fault.crack_percent", 0.0), ("fault.pitting", level)]), passage)["stiffness"]
+            f"{row[1]:.2f} mm crack": tvms.mesh_stiffness(faults.case(st, row[1], level), passage)["stiffness"]
             for row in thesis_values.TABLE3}
     progress("dynamics: 13 cases (Tables 7-10)")
     dyn = dynamics_tables.tables(st)
-    shown = {"healthy": st.with_overrides([("fault.crack_mm", 0.0), ("fault.pitting", "none")]),
-             "70 % crack + slight pitting": st.with_overrides([("fault.crack_mm", 3.72), ("fault.pitting", "slight")])}
+    shown = {"healthy": faults.case(st), "70 % crack + slight pitting": faults.case(st, 3.72, "slight")}
     histories, spectra = {}, {}
     for label, case in shown.items():
         r = dynamics.simulate(case, 2 * dynamics.timing(case)["fault_revolution_s"])

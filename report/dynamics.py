@@ -17,7 +17,7 @@ import numpy as np
 from scipy.linalg import expm
 
 import generated
-from report import tvms
+from report import faults, tvms
 from report.study import StudyError
 
 #: Parameter sets (Table 6). table6: as printed (the 48T, driving, with m = 2.88 kg and
@@ -110,8 +110,7 @@ def stiffness_table(study, t):
     if repeat == 1:
         return tvms.mesh_stiffness(study, theta)["stiffness"], np.arange(n)
     near = tvms.fault_in_mesh(study, theta)
-    healthy = tvms.mesh_stiffness(study.with_overrides([("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0),
-                                                        ("fault.pitting", "none"), ("fault.pits", [])]), theta[:n])["stiffness"]
+    healthy = tvms.mesh_stiffness(faults.case(study), theta[:n])["stiffness"]
     faulty = tvms.mesh_stiffness(study, theta[near])["stiffness"]
     index = np.arange(n * repeat) % n
     index[near] = n + np.arange(near.sum())

@@ -7,18 +7,18 @@ nearest line of the faulty member's rotation beside it); Tables 9-10: % change o
 factor and the skewness against the healthy gear, for the displacement and the acceleration.
 Every case records two revolutions of the faulty member after the settling time.
 """
-from report import dynamics, signals, thesis_values
+from report import dynamics, faults, signals, thesis_values
 
 LEVELS = ("slight", "moderate", "severe")
 
 
 def cases(study):
     """(label, study) of the healthy gear and the 12 combinations."""
-    out = [("healthy", study.with_overrides([("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0), ("fault.pitting", "none")]))]
+    out = [("healthy", faults.case(study))]
     for level in LEVELS:
         for _, mm, _, _ in thesis_values.TABLE3:
             out.append((f"{level}+{mm:.2f}",
-                        study.with_overrides([("fault.crack_mm", mm), ("fault.crack_percent", 0.0), ("fault.pitting", level)])))
+                        faults.case(study, mm, level)))
     return out
 
 

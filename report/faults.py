@@ -38,21 +38,22 @@ class Fault:
                               "depth_mm": r[2] * 1e3, "count": r[3]} for r in self.rows]}
 
 
+def case(study, crack_mm=0.0, pitting="none"):
+    """The study with exactly this fault: a crack of crack_mm (0: none) and a preset pitting
+    level (the other crack and pit keys cleared)."""
+    return study.with_overrides([("fault.crack_mm", crack_mm), ("fault.crack_percent", 0.0),
+                                 ("fault.pitting", pitting), ("fault.pits", [])])
+
+
 def _member(study):
     return (1, "pinion") if study["fault.gear"] == "pinion" else (2, "gear")
 
 
 def tooth_vector(study, member_index):
     """Parameters of the generated tooth functions (tooth_compliance, flank_point) of a member."""
-    v, codes = study.values, study.option_codes()
-    named = {"z": v["pinion.teeth"] if member_index == 1 else v["gear.teeth"],
-             "r_int": 1e-3 * (v["pinion.hub_bore_radius_mm"] if member_index == 1 else v["gear.hub_bore_radius_mm"]),
-             "m": v["pair.module_mm"] * 1e-3, "alpha0": math.radians(v["pair.pressure_angle_deg"]),
-             "ha": v["pair.addendum_coefficient"], "cc": v["pair.clearance_coefficient"],
-             "rho": v["pair.cutter_tip_radius_coefficient"], "E": v["material.youngs_modulus_Pa"],
-             "nu": v["material.poisson_ratio"], "L": v["pair.face_width_mm"] * 1e-3,
-             "uf_convention": codes["model.fillet_uf"], "plane_strain": codes["model.plane"]}
-    return np.array([named[n] for n in generated.spec("tooth_compliance")["parameters"]])
+    named = study.named_parameters(0.0)
+    named.update(z=named[f"z{member_index}"], r_int=named[f"r_int{member_index}"])
+    return np.array([named[n] for n in generated.spec("tooth_compliance")["parameters"]], dtype=float)
 
 
 def flank(study, member_index, arcs):
@@ -170,7 +171,7 @@ def fault_of(study):
 
 def faulty_parameters(study, fault):
     """Parameter vector of generated ``faulty_mesh_stiffness``."""
-    named = dict(zip(generated.spec("mesh_stiffness")["parameters"], study.mesh_parameters()))
+    named = study.named_parameters(study.line_of_action_load())
     codes = study.option_codes()
     named.update(fault_member=codes["fault.gear"], q=fault.crack_m, upsilon=math.radians(study["fault.crack_angle_deg"]),
                  crack_convention=codes["fault.crack_convention"], crack_rule=codes["fault.crack_rule"],

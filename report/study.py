@@ -221,20 +221,25 @@ class Study:
     def option_codes(self):
         return {k: _CODES[k][self.values[k]] for k in _CODES}
 
-    def mesh_parameters(self):
-        """The SI parameter vector of generated ``mesh_stiffness`` (and ``pair_geometry``)."""
+    def named_parameters(self, load_N):
+        """The study in SI under the names of the generated pair functions (mesh_stiffness,
+        pair_geometry), with the line-of-action load given."""
         v, codes = self.values, self.option_codes()
-        named = {
+        return {
             "z1": v["pinion.teeth"], "z2": v["gear.teeth"], "m": v["pair.module_mm"] * 1e-3,
             "alpha0": math.radians(v["pair.pressure_angle_deg"]), "L": v["pair.face_width_mm"] * 1e-3,
             "E": v["material.youngs_modulus_Pa"], "nu": v["material.poisson_ratio"],
             "r_int1": v["pinion.hub_bore_radius_mm"] * 1e-3, "r_int2": v["gear.hub_bore_radius_mm"] * 1e-3,
             "ha": v["pair.addendum_coefficient"], "cc": v["pair.clearance_coefficient"],
             "rho": v["pair.cutter_tip_radius_coefficient"],
-            "F": self.line_of_action_load(),
+            "F": load_N,
             "lam": v["model.lambda"], "driving": codes["pair.driving"], "hertz_form": codes["model.hertz"],
             "uf_convention": codes["model.fillet_uf"], "plane_strain": codes["model.plane"],
         }
+
+    def mesh_parameters(self):
+        """The SI parameter vector of generated ``mesh_stiffness``."""
+        named = self.named_parameters(self.line_of_action_load())
         return np.array([named[n] for n in generated.spec("mesh_stiffness")["parameters"]], dtype=float)
 
     def line_of_action_load(self):
@@ -243,15 +248,8 @@ class Study:
         return self.values["load.driving_torque_Nm"] / self.geometry[f"base_radius{member}"]
 
     def _pair_geometry(self):
-        v = self.values
-        names = generated.spec("pair_geometry")["parameters"]
-        p = dict.fromkeys(names, 0.0)
-        p.update(z1=v["pinion.teeth"], z2=v["gear.teeth"], m=v["pair.module_mm"] * 1e-3,
-                 alpha0=math.radians(v["pair.pressure_angle_deg"]), ha=v["pair.addendum_coefficient"],
-                 cc=v["pair.clearance_coefficient"], rho=v["pair.cutter_tip_radius_coefficient"],
-                 r_int1=v["pinion.hub_bore_radius_mm"] * 1e-3, r_int2=v["gear.hub_bore_radius_mm"] * 1e-3,
-                 driving=1.0 if v["pair.driving"] == "gear" else 0.0)
-        vec = np.array([p[n] for n in names])
+        named = self.named_parameters(0.0)          # the geometry does not depend on the load
+        vec = np.array([named[n] for n in generated.spec("pair_geometry")["parameters"]], dtype=float)
         out = generated.evaluate("pair_geometry", [0.0], vec)[0]
         return dict(zip(generated.spec("pair_geometry")["outputs"], out))
 

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from report import thesis_values, tvms
+from report import faults, thesis_values, tvms
 
 PASSAGE_SAMPLES = 3000
 
@@ -47,7 +47,7 @@ def table3(study):
     healthy = minimum(study)
     rows = []
     for pct, mm, printed_min, printed_red in thesis_values.TABLE3:
-        st = study.with_overrides([("fault.crack_mm", mm), ("fault.crack_percent", 0.0), ("fault.pitting", "none")])
+        st = faults.case(study, crack_mm=mm)
         k = minimum(st)
         rows.append({"crack_percent": pct, "crack_mm": mm, "min_N_per_m": _cell(k, printed_min),
                      "reduction_pct": _cell(100 * (1 - k / healthy), printed_red)})
@@ -59,7 +59,7 @@ def table4(study):
     healthy = minimum(study)
     rows = []
     for level, pits, printed_min, printed_red in thesis_values.TABLE4:
-        st = study.with_overrides([("fault.pitting", level), ("fault.crack_mm", 0.0), ("fault.crack_percent", 0.0)])
+        st = faults.case(study, pitting=level)
         k = minimum(st)
         rows.append({"level": level, "pits": pits, "min_N_per_m": _cell(k, printed_min),
                      "reduction_pct": _cell(100 * (1 - k / healthy), printed_red)})
@@ -70,7 +70,7 @@ def table5(study, q_pair="leaving"):
     """The 12 compound combinations at Q and P."""
     rows = []
     for level, mm, printed_q, printed_p in thesis_values.TABLE5:
-        st = study.with_overrides([("fault.pitting", level), ("fault.crack_mm", mm), ("fault.crack_percent", 0.0)])
+        st = faults.case(study, mm, level)
         q, p = q_and_p(st, q_pair)
         rows.append({"level": level, "crack_mm": mm, "Q_N_per_m": _cell(q, printed_q), "P_N_per_m": _cell(p, printed_p)})
     return {"q_pair": q_pair, "rows": rows}
