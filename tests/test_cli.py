@@ -1,15 +1,10 @@
 """The gearfault console script: output forms and one-line errors with exit status 2."""
 import json
-import subprocess
-import sys
 
 import pytest
 
+from gearfault_cli import assert_one_line_error, run
 from report import cli, study as study_mod
-
-
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "report.cli", *args], capture_output=True, text=True)
 
 
 def test_json_output_has_equal_length_angle_and_stiffness_lists():
@@ -50,11 +45,7 @@ def test_readable_table_and_set_override(capsys):
     (["--points", "0"], "--points = 0"),
 ])
 def test_bad_input_gives_one_line_and_exit_2(args, needle):
-    done = run("tvms", *args)
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("gearfault: error: "), done.stderr
-    assert needle in lines[0]
+    assert_one_line_error(run("tvms", *args), needle)
 
 
 def test_study_file_path_and_missing_key(tmp_path):

@@ -2,14 +2,13 @@
 against solve_ivp, signals and indicators, robustness, and the thesis's trends (Tables 7-10)."""
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
+import gearfault_cli
 from derive import dynamics as ddyn
 from report import dynamics, dynamics_tables, signals
 
@@ -115,7 +114,7 @@ def test_thesis_trends(thesis):
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "report.cli", "simulate", *args], capture_output=True, text=True)
+    return gearfault_cli.run("simulate", *args)
 
 
 def test_simulate_json_and_save(tmp_path):
@@ -142,9 +141,7 @@ def test_simulate_json_and_save(tmp_path):
     (["--crack-mm", "3.72", "--set", "dynamics.contact_loss=error", "--set", "load.driving_torque_Nm=0.001"], "loss of tooth contact"),
 ])
 def test_bad_dynamics_input_gives_one_line_and_exit_2(args, needle):
-    done = run(*args)
-    lines = [l for l in done.stderr.strip().splitlines() if "warning" not in l]
-    assert done.returncode == 2 and len(lines) == 1 and needle in lines[0], done.stderr
+    gearfault_cli.assert_one_line_error(run(*args), needle, ignore_warnings=True)
 
 
 def test_tables7_to_10_deviation_bands(thesis):

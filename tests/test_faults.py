@@ -1,13 +1,12 @@
 """Crack, pitting and compound faults: limits, monotonicity, a_p, continuity, the generated code
 against the sympy models, the thesis's Tables 3-5, and bad fault input."""
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import sympy as sp
 
+import gearfault_cli
 import generated
 from derive import compound
 from derive.symbols import sym
@@ -170,7 +169,7 @@ def test_table5_within_8_percent(thesis):
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "report.cli", "tvms", *args], capture_output=True, text=True)
+    return gearfault_cli.run("tvms", *args)
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -186,9 +185,7 @@ def run(*args):
     (["--set", "fault.pitting=custom"], "fault.pits: empty"),
 ])
 def test_bad_fault_input_gives_one_line_and_exit_2(args, needle):
-    done = run(*args)
-    lines = done.stderr.strip().splitlines()
-    assert done.returncode == 2 and len(lines) == 1 and needle in lines[0], done.stderr
+    gearfault_cli.assert_one_line_error(run(*args), needle)
 
 
 def test_cli_reports_the_fault_in_json():

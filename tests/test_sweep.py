@@ -2,8 +2,6 @@
 import json
 import os
 import signal
-import subprocess
-import sys
 import threading
 import time
 
@@ -14,6 +12,7 @@ pd = pytest.importorskip("pandas", reason="the [sweep] extra (pip install -e '.[
 pytest.importorskip("distributed", reason="the [sweep] extra (pip install -e '.[sweep]') is not installed")
 h5py = pytest.importorskip("h5py", reason="the [sweep] extra (pip install -e '.[sweep]') is not installed")
 
+from gearfault_cli import assert_one_line_error, run  # noqa: E402
 from report import sweep  # noqa: E402
 
 SPEC = """
@@ -107,8 +106,5 @@ def test_a_killed_worker_loses_no_sample(tmp_path):
 ])
 def test_bad_spec_fails_before_any_work(tmp_path, text, needle):
     path = spec(tmp_path, text=text)
-    done = subprocess.run([sys.executable, "-m", "report.cli", "sweep", str(path), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True)
-    lines = done.stderr.strip().splitlines()
-    assert done.returncode == 2 and len(lines) == 1 and needle in lines[0], done.stderr
+    assert_one_line_error(run("sweep", str(path), "--out", str(tmp_path / "o")), needle)
     assert not (tmp_path / "o").exists()
