@@ -20,6 +20,14 @@
 import numpy as np
 
 
+def sampling_stride(n, dt, rate_Hz):
+    """The sampling step (in simulation steps) nearest 1/rate_Hz that divides a record of n
+    steps exactly, so that the sampled record still covers whole revolutions."""
+    small = [d for d in range(1, int(n ** 0.5) + 1) if n % d == 0]
+    divisors = np.array(small + [n // d for d in small])
+    return int(divisors[np.argmin(np.abs(divisors * dt * rate_Hz - 1.0))])
+
+
 def sampled(response, study):
     """{"displacement": (dt, x), "acceleration": (dt, x)}: the displacement at every step, the
     acceleration at every step (exact) or differenced from the velocity sampled at
@@ -27,10 +35,7 @@ def sampled(response, study):
     dt = response.timing["dt_s"]
     disp = response.displacement - response.displacement.mean()
     if study["dynamics.acceleration"] == "differenced":
-        # the sampling step nearest the requested rate that divides the record exactly
-        n = response.velocity.size
-        divisors = np.array([d for d in range(1, n + 1) if n % d == 0])
-        stride = int(divisors[np.argmin(np.abs(divisors * dt * study["dynamics.sample_rate_Hz"] - 1.0))])
+        stride = sampling_stride(response.velocity.size, dt, study["dynamics.sample_rate_Hz"])
         v = np.append(response.velocity[::stride], response.velocity[0])      # periodic record
         return {"displacement": (dt, disp), "acceleration": (stride * dt, np.diff(v) / (stride * dt))}
     return {"displacement": (dt, disp), "acceleration": (dt, response.acceleration)}

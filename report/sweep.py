@@ -161,9 +161,7 @@ def run_sample(task):
     clock.append(time.perf_counter())
     response = dynamics.simulate(st, meas["revolutions"] * t["fault_revolution_s"])
     dt = t["dt_s"]
-    n = response.displacement.size
-    divisors = np.array([d for d in range(1, n + 1) if n % d == 0])
-    stride = int(divisors[np.argmin(np.abs(divisors * dt * meas["sample_rate_Hz"] - 1.0))])
+    stride = signals.sampling_stride(response.displacement.size, dt, meas["sample_rate_Hz"])
     rng = np.random.default_rng(int(task["id"], 16) % 2 ** 63)
     out, row = {}, {"id": task["id"], **{f"param.{k}": v for k, v in task["varied"].items()}}
     for name, x in (("displacement_m", response.displacement - response.displacement.mean()),
