@@ -335,7 +335,7 @@ def response(study, from_Hz, to_Hz, steps, revolutions=4, progress=None):
     ``separations_{up,down}``, ``largest_multiplier_{up,down}`` (None: no orbit converged),
     ``state_{up,down}`` ("stable", "unstable" or "no periodic orbit") (down: at the
     same speeds, listed in increasing order), and ``contact`` and ``static_mesh_force_N``."""
-    from gearfault.engine import dynamics
+    from gearfault.engine import continuation
     _study(study)
     low, high = KEYS["dynamics.input_speed_Hz"].low, KEYS["dynamics.input_speed_Hz"].high
     from_Hz, to_Hz = (arguments.number(name, value, low, high) for name, value in (("--from-Hz", from_Hz), ("--to-Hz", to_Hz)))
@@ -344,59 +344,7 @@ def response(study, from_Hz, to_Hz, steps, revolutions=4, progress=None):
     steps = arguments.number("--steps", steps, 2, MAX_RESPONSE_STEPS, kind="int")
     revolutions = arguments.number("revolutions", revolutions, 1.0, 1000.0)
     arguments.callback("progress", progress)
-    speeds = list(np.linspace(from_Hz, to_Hz, steps))
-    out = {"speed_Hz": speeds, "contact": study["dynamics.contact"]}
-    columns = ("rms_dte", "max_mesh_force", "separations", "largest_multiplier", "state")
-    orbit = None
-    for way, order in (("up", speeds), ("down", speeds[::-1])):
-        rows = []
-        for i, f in enumerate(order):
-            st = study.with_values({"dynamics.input_speed_Hz": float(f)})
-            ss, orbit = continued_orbit(st, orbit)
-            if ss.stable:
-                r = dynamics.simulate(st, revolutions * dynamics.timing(st)["fault_revolution_s"], x0=ss.x0)
-                rows.append((float(np.std(r.deflection)), r.max_mesh_force_N, r.separations, ss.spectral_radius, "stable"))
-            else:
-                rows.append((None, None, None, ss.spectral_radius if ss.converged else None,
-                             "unstable" if ss.converged else "no periodic orbit"))
-            if progress:
-                progress(f"{way} {i + 1}/{steps}: {f:.4g} Hz, {dynamics.describe_stability(ss)}")
-        rows = rows if way == "up" else rows[::-1]
-        for name, unit, values in zip(columns, ("_m", "_N", "", "", ""), zip(*rows)):
-            out[f"{name}_{way}{unit}"] = list(values)
-    out["static_mesh_force_N"] = study.line_of_action_load()
-    return out
-
-
-#: Excitation periods marched from the previous orbit when neither continuation nor the orbit
-#: from the drive-flank solution gives a stable orbit (the motion's jump, simulated).
-JUMP_PERIODS = 200
-
-
-def continued_orbit(study, previous):
-    """(orbit, state of motion) at the study's speed, continued from ``previous`` (the state of
-    motion at phase 0 at the previous speed, or None): the linear model's unique orbit; for a
-    contact model the orbit shot from ``previous``; where that fails or is unstable (the branch
-    ends: the motion jumps), the orbit shot from the drive-flank solution, and if that is not
-    stable either, the orbit shot from where JUMP_PERIODS periods of motion from ``previous``
-    lead. The state of motion passed on is the stable orbit's start, else that marched state
-    (the motion a physical sweep carries on), else None."""
-    from gearfault.engine import dynamics
-    if study["dynamics.contact"] == "linear":
-        return dynamics.steady_state(study), None
-    ss = dynamics.steady_state(study, previous)
-    if ss.stable:
-        return ss, ss.x0
-    if previous is None:
-        return ss, None
-    alternative = dynamics.steady_state(study)
-    if alternative.stable:
-        return alternative, alternative.x0
-    t = dynamics.timing(study)
-    duration = max(t["fault_revolution_s"], JUMP_PERIODS * ss.period_steps * t["dt_s"])
-    moved = dynamics.simulate(study, duration, x0=previous).final_state
-    marched = dynamics.steady_state(study, moved)
-    return marched, (marched.x0 if marched.stable else moved)
+    return continuation.response(study, list(np.linspace(from_Hz, to_Hz, steps)), revolutions, progress)
 
 
 def stability(study, speeds_Hz=None, damping_ratios=None, progress=None):
@@ -424,11 +372,7 @@ def stability_figure(chart, path):
     """Write the chart as an SVG file (path checked as for ``response_figure``)."""
     response_figure_path(path)
     from gearfault.document import figures
-    try:
-        with open(path, "w") as out:
-            out.write(figures.stability_figure(chart))
-    except OSError as err:                      # changed since the check before the run
-        raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
+    _write_svg(path, figures.stability_figure(chart))
 
 
 def response_figure_path(path):
@@ -454,32 +398,18 @@ def response_figure_path(path):
 
 
 def response_figure(result, path):
-    """The response sweep as an SVG: rms DTE (um) and peak mesh force (N) of the stable periodic
-    orbits against input speed, the up sweep solid, the down sweep dashed; speeds without a
-    stable orbit marked by crosses on the axis (nothing plotted there)."""
+    """Write the response sweep (``response``) as an SVG file (document/figures.response_figure),
+    the path checked before any work."""
     response_figure_path(path)
-    import matplotlib
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=(6.4, 6.0))
-    top, bottom = fig.subplots(2, 1, sharex=True)
-    f = np.array(result["speed_Hz"])
-    value = lambda v, scale: np.array([np.nan if x is None else x * scale for x in v])
-    for ax, name, scale, label in ((top, "rms_dte", 1e6, "rms DTE (µm)"), (bottom, "max_mesh_force", 1.0, "peak mesh force (N)")):
-        unit = "m" if name == "rms_dte" else "N"
-        ax.plot(f, value(result[f"{name}_up_{unit}"], scale), "-o", ms=3, label="speed up")
-        ax.plot(f, value(result[f"{name}_down_{unit}"], scale), "--s", ms=3, label="speed down")
-        none = np.array([a != "stable" or b != "stable" for a, b in zip(result["state_up"], result["state_down"])])
-        if none.any():
-            ax.plot(f[none], np.zeros(none.sum()), "x", color="crimson", clip_on=False, label="no stable periodic orbit")
-        ax.set_ylabel(label)
-        ax.set_ylim(bottom=0)
-        ax.grid(alpha=0.3)
-    top.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    top.set_title(f"frequency response, contact = {result['contact']}")
-    bottom.set_xlabel("input speed (Hz)")
+    from gearfault.document import figures
+    _write_svg(path, figures.response_figure(result))
+
+
+def _write_svg(path, svg):
+    """Write an inline-ready SVG (document/figures) as a standalone SVG file."""
     try:
-        fig.savefig(path, format="svg", bbox_inches="tight")
+        with open(path, "w", encoding="utf-8") as out:
+            out.write('<?xml version="1.0" encoding="utf-8"?>\n' + svg)
     except OSError as err:                      # changed since the check before the run
         raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
 

@@ -696,3 +696,26 @@ def stability_figure(chart):
     bar = fig.colorbar(mesh, ax=ax, pad=0.02)
     bar.set_label("log₁₀ ρ per mesh period (> 0: unstable)")
     return _svg(fig)
+
+
+def response_figure(result):
+    """The frequency response (engine/continuation.response): rms DTE (µm) and peak mesh force
+    (N) of the stable periodic orbits against input speed, the up sweep solid, the down sweep
+    dashed; speeds without a stable orbit marked by crosses on the axis (nothing plotted there)."""
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(WIDTH, 5.0))
+    f = np.array(result["speed_Hz"])
+    none = np.array([a != "stable" or b != "stable" for a, b in zip(result["state_up"], result["state_down"])])
+    for ax, name, unit, scale, label in ((top, "rms_dte", "m", 1e6, "rms DTE (µm)"),
+                                         (bottom, "max_mesh_force", "N", 1.0, "peak mesh force (N)")):
+        for way, style in (("up", "-o"), ("down", "--s")):
+            values = np.array([np.nan if v is None else v * scale for v in result[f"{name}_{way}_{unit}"]])
+            ax.plot(f, values, style, ms=3, label=f"speed {way}")
+        if none.any():
+            ax.plot(f[none], np.zeros(none.sum()), "x", color="crimson", clip_on=False, label="no stable periodic orbit")
+        ax.set_ylabel(label)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    top.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    top.set_title(f"frequency response, contact = {result['contact']}")
+    bottom.set_xlabel("input speed (Hz)")
+    return _svg(fig)
