@@ -126,7 +126,7 @@ def test_unreachable_scheduler_is_one_line_within_the_timeout(tmp_path, spec):
     done = subprocess.run([sys.executable, "-m", "gearfault", "sweep", spec, "--out", str(tmp_path / "o"),
                            "--scheduler", address], capture_output=True, text=True, timeout=60,
                           env={**os.environ, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"})
-    assert time.monotonic() - t0 < 8
+    assert time.monotonic() - t0 < 20      # the 1 s asked for plus start-up on a loaded machine; Dask's own 30 s fails
     assert_one_line_error(done, f"--scheduler {address}: no Dask scheduler answered within 1 s")
     assert not (tmp_path / "o").exists()
 
