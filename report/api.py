@@ -484,7 +484,8 @@ def response_figure(result, path):
         raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
 
 
-def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=10):
+def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, draws=10, tacho=None,
+             tacho_column=None, tacho_member=None):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -492,28 +493,71 @@ def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=1
     average over the whole revolutions recorded (``revolutions``), and on it RMS, crest factor,
     skewness, kurtosis, FM0, FM4, NA4, M6A, M8A, energy ratio, sideband index and sideband level
     factor; ``signals``: its average, regular, residual and difference signals (Q samples per
-    revolution). With ``snr_dB`` (the record's SNR), ``inference``: the posterior over the fault
-    hypotheses of analysis.inference (a library of ``draws`` simulated records per hypothesis)."""
+    revolution). For a varying speed, ``tacho``: a once-per-revolution pulse channel sampled with
+    the signal (samples, or a file with ``tacho_column``; ``tacho_column`` alone: a channel of the
+    signal's file) of ``tacho_member`` (default the driving member); the record is order-tracked
+    (condition.OrderTracker) and ``speed_Hz``, optional then, the tacho's mean (a stated one must
+    agree within TACHO_SPEED_TOLERANCE). With ``snr_dB`` (the record's SNR), ``inference``: the
+    posterior over the fault hypotheses of analysis.inference (a library of ``draws`` simulated
+    records per hypothesis)."""
     from gearfault.engine import condition, recording
     low, high = KEYS["dynamics.input_speed_Hz"].low, KEYS["dynamics.input_speed_Hz"].high
-    for name, value, lo, hi in (("--rate-Hz", rate_Hz, 1.0, 1e9), ("--speed-Hz", speed_Hz, low, high)):
+    given = (("--rate-Hz", rate_Hz, 1.0, 1e9),) + ((("--speed-Hz", speed_Hz, low, high),) if speed_Hz is not None else ())
+    for name, value, lo, hi in given:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
             raise StudyError(f"{name} = {value!r}: must be a number in [{lo:g}, {hi:g}] Hz", value=value)
-    if isinstance(signal, (str, bytes)) or hasattr(signal, "__fspath__"):
-        x = recording.read(signal, column, rate_Hz)
-    else:
-        x = np.asarray(signal, dtype=float).ravel()
+    x = _channel(signal, column, rate_Hz)
     teeth = {"pinion": study["pinion.teeth"], "gear": study["gear.teeth"]}
     driving = study["pair.driving"]
+    tracker = None
+    if tacho is not None or tacho_column is not None:
+        member = tacho_member or driving
+        if member not in teeth:
+            raise StudyError(f"--tacho-member = {member!r}: one of pinion, gear", value=member)
+        if tacho is None and not _is_file(signal):
+            raise StudyError("--tacho-column: names a channel of the signal's file, but the signal is an array; pass "
+                             "tacho= (its samples or a file)")
+        pulses = _channel(signal if tacho is None else tacho, tacho_column, rate_Hz, "--tacho")
+        recording.check_tacho(pulses, x)
+        tracker = condition.OrderTracker(x, rate_Hz, condition.pulse_times(pulses, rate_Hz))
+        mean, slowest, fastest = (f * teeth[member] / teeth[driving] for f in tracker.speed_Hz())
+        if speed_Hz is not None and abs(speed_Hz / mean - 1) > TACHO_SPEED_TOLERANCE:
+            raise StudyError(f"--speed-Hz = {speed_Hz:g}: the tacho's pulses give a driving speed of {mean:.6g} Hz "
+                             f"(mean); they must agree within {100 * TACHO_SPEED_TOLERANCE:g} % (is the tacho on the "
+                             f"{member}?)", value=speed_Hz)
+        speed_Hz = mean
+    elif speed_Hz is None:
+        raise StudyError("--speed-Hz: needed without a tacho (--tacho): the driving member's rotation frequency (Hz)")
     speeds = {m: speed_Hz * teeth[driving] / z for m, z in teeth.items()}
     mesh = teeth[driving] * speed_Hz
     recording.check(x, rate_Hz, min(speeds.values()), mesh)
     members, parts = {}, {}
-    for member, z in teeth.items():
-        members[member], parts[member] = condition.analyse(x, rate_Hz, speeds[member], z)
+    for m, z in teeth.items():
+        tracked = None if tracker is None else (tracker, teeth[member] / z)
+        members[m], parts[m] = condition.analyse(x, rate_Hz, speeds[m], z, tracked=tracked)
     out = {"rate_Hz": float(rate_Hz), "speed_Hz": float(speed_Hz), "mesh_Hz": mesh, "samples": int(x.size),
            "duration_s": x.size / rate_Hz, "members": members, "signals": parts}
+    if tracker is not None:
+        out["tacho"] = {"member": member, "pulses": int(tracker.times.size), "first_pulse_s": float(tracker.times[0]),
+                        "speed_mean_Hz": float(mean), "speed_min_Hz": float(slowest), "speed_max_Hz": float(fastest)}
     if snr_dB is not None:
         from gearfault.analysis import inference
-        out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws)
+        more = {} if tracker is None else {"tacho": pulses}
+        out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, **more)
     return out
+
+
+#: Largest relative difference between a stated --speed-Hz and the tacho's mean driving speed.
+TACHO_SPEED_TOLERANCE = 0.05
+
+
+def _is_file(source):
+    return isinstance(source, (str, bytes)) or hasattr(source, "__fspath__")
+
+
+def _channel(source, column, rate_Hz, option="--signal"):
+    """The samples of a record channel: a file's (engine.recording.read) or an array's."""
+    from gearfault.engine import recording
+    if _is_file(source):
+        return recording.read(source, column, rate_Hz, option)
+    return np.asarray(source, dtype=float).ravel()

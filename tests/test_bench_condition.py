@@ -1,6 +1,6 @@
 """Benchmark (``invoke bench``): synchronous averages and indicators of both members of the
 thesis pair from a 60 s record at 50 kHz (3,000,000 samples), in CPU time (time.process_time);
-the bound of issue 26: <= 2 s."""
+the bound of issue 26: <= 2 s, at a constant speed and order-tracked by a tacho."""
 import numpy as np
 import pytest
 
@@ -20,4 +20,19 @@ def test_diagnose_a_minute_at_50_kHz(thesis):
     cpu, out = least_cpu(lambda: diagnose(thesis, x, rate, 20.0), 3)
     print(f"diagnose of 60 s at 50 kHz: {cpu:.3f} s CPU")
     assert out["members"]["gear"]["revolutions"] == 1200
+    assert cpu <= BOUND_S
+
+
+def test_diagnose_a_minute_at_50_kHz_with_a_tacho(thesis):
+    """The same minute at a speed varying +-5 % (a 0.5 Hz sine) with its tacho (a pulse per gear
+    revolution): pulse times, order tracking of both members, averages and indicators."""
+    rate = 50_000.0
+    t = np.arange(int(60 * rate)) / rate
+    turns = 20.0 * (t + 0.05 / np.pi * (1 - np.cos(np.pi * t)))              # gear revolutions
+    x = np.cos(2 * np.pi * 48 * turns) + np.random.default_rng(0).normal(0, 0.1, t.size)
+    tacho = np.exp(-0.5 * ((((turns + 0.5) % 1) - 0.5) / 0.01) ** 2)
+    diagnose(thesis, x[:100_000], rate, tacho=tacho[:100_000])
+    cpu, out = least_cpu(lambda: diagnose(thesis, x, rate, tacho=tacho), 3)
+    print(f"diagnose of 60 s at 50 kHz with a tacho: {cpu:.3f} s CPU")
+    assert out["members"]["gear"]["revolutions"] == 1199 and out["speed_Hz"] == pytest.approx(20.0, rel=1e-3)
     assert cpu <= BOUND_S

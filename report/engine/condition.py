@@ -4,6 +4,20 @@
   f_r is cut to its N whole revolutions (n = round(N f_s / f_r) samples) and resampled to Q samples
   per revolution by band-limited (Fourier) interpolation, scipy.signal.resample; sample q of
   revolution r is then at shaft angle 2 pi (r + q / Q).
+* Computed order tracking, for a varying speed (``pulse_times``, ``OrderTracker``; Fyfe & Munck
+  1997, "Analysis of computed order tracking", Mech. Syst. Signal Process. 11(2)): the times t_k
+  of a tacho's once-per-revolution pulses (rising crossings of its mid level, linearly
+  interpolated between the two samples about each; a crossing counts only after the tacho fell
+  below its lower quarter since the last one), the tacho member's angle k revolutions at t_k and,
+  between pulses, the cubic spline through (k, t_k) (inverted: time as a function of angle;
+  Fyfe & Munck find a higher-order fit of the pulse times more accurate than a linear one); a
+  member turning z_tacho / z_member revolutions per tacho revolution is resampled to Q samples per
+  revolution (Q: the power of two at or above f_s over its slowest revolution's speed) at those
+  times, by quintic B-spline interpolation (Unser 1999, "Splines: a perfect fit for signal and
+  image processing", IEEE Signal Process. Mag. 16(6)) of the record first upsampled twice by
+  Fourier interpolation (the spline is then used below f_s' / 4, where it is accurate; the
+  record's ends taken as joined, as the FFT does); its average is the mean of its whole
+  revolutions from the first pulse on.
 * Time-synchronous average (``synchronous_average``): the mean of the N revolutions,
   a_q = (1/N) sum_r y_{rQ+q}; it keeps the shaft orders of the member and divides the RMS of
   noise that is not synchronous with it by sqrt(N) (McFadden 1987, "A revised model for the
@@ -36,6 +50,17 @@ import numpy as np
 
 from gearfault.engine import signals
 from gearfault.engine.keys import StudyError
+
+#: Fewest tacho pulses (two revolutions: a spline, and a change of period to check).
+MIN_PULSES = 3
+#: Largest change of a revolution's period from the one before, as a fraction: a missed pulse
+#: doubles a period (+100 %), an extra one halves it; a shaft's speed does not change by 20 % in
+#: one revolution.
+PULSE_JUMP = 0.2
+#: Order of the B-spline interpolating the record at the order-tracked times, and the factor the
+#: record is upsampled by first.
+TRACKING_SPLINE = 5
+TRACKING_UPSAMPLE = 2
 
 #: Shaft orders 1..SHAFT_ORDERS removed from the residual and difference signals (as signals.indicators).
 SHAFT_ORDERS = 3
@@ -82,6 +107,68 @@ def synchronous_average(x, rate_Hz, shaft_Hz, samples=None):
     elif top == q // 2 and q * revolutions < n:          # downsampled: the new Nyquist bin's real part, twice
         A[top] = 2 * A[top].real
     return revolutions, fft.irfft(A, n=q)
+
+
+def pulse_times(tacho, rate_Hz):
+    """Times (s) of the tacho's once-per-revolution pulses (module doc); StudyError (one line) for
+    fewer than MIN_PULSES or a period changing by more than PULSE_JUMP from one revolution to the
+    next."""
+    p = np.asarray(tacho, dtype=float)
+    lo, hi = float(p.min()), float(p.max())
+    level, low = 0.5 * (lo + hi), lo + 0.25 * (hi - lo)
+    above = p >= level
+    rising = np.flatnonzero(~above[:-1] & above[1:])
+    if rising.size > 1:                      # hysteresis: below the lower quarter since the last crossing
+        fell = np.minimum.reduceat(p[:rising[-1] + 1], rising[:-1] + 1) < low
+        rising = rising[np.concatenate([[True], fell])]
+    if rising.size < MIN_PULSES:
+        raise StudyError(f"--tacho: {rising.size} pulses (rising crossings of its mid level {level:.4g}); at least "
+                         f"{MIN_PULSES} are needed (two revolutions of the tacho's member)", value=int(rising.size))
+    times = (rising + (level - p[rising]) / (p[rising + 1] - p[rising])) / rate_Hz
+    period = np.diff(times)
+    jump = np.abs(period[1:] / period[:-1] - 1.0)
+    if jump.size and jump.max() > PULSE_JUMP:
+        k = int(np.argmax(jump))
+        raise StudyError(f"--tacho: irregular pulses: revolution {k + 2} lasts {period[k + 1]:.4g} s after "
+                         f"{period[k]:.4g} s ({100 * jump[k]:.0f} % change, at most {100 * PULSE_JUMP:.0f} %: a missed "
+                         f"or extra pulse, or not one pulse per revolution)", value=float(jump[k]))
+    return times
+
+
+class OrderTracker:
+    """Computed order tracking of one record by the pulse times of its tacho (module doc)."""
+
+    def __init__(self, x, rate_Hz, times):
+        from scipy import fft, interpolate, ndimage
+        self.rate_Hz, self.times = rate_Hz, np.asarray(times, dtype=float)
+        self.time_at = interpolate.CubicSpline(np.arange(self.times.size), self.times)   # t(tacho revolutions)
+        x = np.asarray(x, dtype=float)
+        up = fft.irfft(fft.rfft(x, workers=1), n=TRACKING_UPSAMPLE * x.size, workers=1) * TRACKING_UPSAMPLE
+        self.coefficients = ndimage.spline_filter1d(up, TRACKING_SPLINE, mode="mirror")
+
+    def speed_Hz(self):
+        """(mean, lowest, highest) rotation frequency of the tacho's member, over its revolutions."""
+        period = np.diff(self.times)
+        return (period.size / (self.times[-1] - self.times[0]), 1.0 / period.max(), 1.0 / period.min())
+
+    def revolutions(self, ratio, samples=None):
+        """(N, y): the N whole revolutions, from the first pulse, of a member turning ``ratio``
+        revolutions per tacho revolution, resampled to Q per revolution, y of shape (N, Q)."""
+        from scipy import ndimage
+        n = int(math.floor((self.times.size - 1) * ratio + 1e-9))
+        if n < 1:
+            raise StudyError(f"--tacho: {self.times.size} pulses span {self.times.size - 1} revolutions of the tacho's "
+                             f"member, less than one of a member turning {ratio:.6g} times as fast", value=n)
+        q = int(samples or samples_per_revolution(self.rate_Hz, ratio * self.speed_Hz()[1]))
+        t = self.time_at(np.arange(n * q) / (q * ratio))
+        y = ndimage.map_coordinates(self.coefficients, [t * (TRACKING_UPSAMPLE * self.rate_Hz)], order=TRACKING_SPLINE,
+                                    prefilter=False, mode="mirror")
+        return n, y.reshape(n, q)
+
+    def average(self, ratio, samples=None):
+        """(N, a): the member's revolutions averaged and their mean (``revolutions``)."""
+        n, y = self.revolutions(ratio, samples)
+        return n, y.mean(axis=0)
 
 
 def _orders(q):
@@ -150,10 +237,15 @@ def envelope_spectrum(residual, teeth):
     return k, signals.spectrum(env, 1.0 / q)[1]
 
 
-def analyse(x, rate_Hz, shaft_Hz, teeth, samples=None):
+def analyse(x, rate_Hz, shaft_Hz, teeth, samples=None, tracked=None):
     """One member: {"revolutions", "samples_per_revolution", "shaft_Hz", "mesh_order", the
-    indicators (``metrics``)} and the signals {"average", "regular", "residual", "difference"}."""
-    revolutions, average = synchronous_average(x, rate_Hz, shaft_Hz, samples)
+    indicators (``metrics``)} and the signals {"average", "regular", "residual", "difference"};
+    ``tracked``: (OrderTracker, the member's revolutions per tacho revolution) for a varying
+    speed (shaft_Hz then its mean), else the speed is constant."""
+    if tracked is None:
+        revolutions, average = synchronous_average(x, rate_Hz, shaft_Hz, samples)
+    else:
+        revolutions, average = tracked[0].average(tracked[1], samples)
     out = {"revolutions": revolutions, "samples_per_revolution": average.size, "shaft_Hz": shaft_Hz,
            "mesh_order": teeth, **metrics(average, teeth)}
     return out, {"average": average, **components(average, teeth)}

@@ -22,14 +22,14 @@ MIN_RATE_MESH = 2.5
 FORMATS = (".csv", ".txt", ".npz", ".mat", ".wav", ".parquet")
 
 
-def _pick(channels, column, path):
+def _pick(channels, column, path, option="--column"):
     """The channel ``column`` of {name: 1-D array}, or the only one."""
     if column is None:
         if len(channels) != 1:
-            raise StudyError(f"--column: {path} has {len(channels)} channels ({', '.join(channels)}); name one")
+            raise StudyError(f"{option}: {path} has {len(channels)} channels ({', '.join(channels)}); name one")
         column = next(iter(channels))
     if column not in channels:
-        raise StudyError(f"--column = {column}: not in {path} (channels: {', '.join(channels)})", value=column)
+        raise StudyError(f"{option} = {column}: not in {path} (channels: {', '.join(channels)})", value=column)
     return channels[column]
 
 
@@ -40,7 +40,7 @@ def _table(data, names):
     return {name: data[:, i] for i, name in enumerate(names)}
 
 
-def _csv(path):
+def _csv(path, option):
     with open(path) as f:
         first = f.readline()
     cells = [c.strip() for c in first.split(",")]
@@ -51,7 +51,7 @@ def _csv(path):
         names, skip = cells, 1
     data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
     if names is not None and len(names) != data.shape[1]:
-        raise StudyError(f"--signal {path}: {len(names)} names in the header but {data.shape[1]} columns")
+        raise StudyError(f"{option} {path}: {len(names)} names in the header but {data.shape[1]} columns")
     return _table(data, names)
 
 
@@ -68,17 +68,18 @@ def _arrays(items):
     return out
 
 
-def channels(path, rate_Hz=None):
-    """{name: samples} of a record file (module doc); a WAV file's own rate must be rate_Hz."""
+def channels(path, rate_Hz=None, option="--signal"):
+    """{name: samples} of a record file (module doc); a WAV file's own rate must be rate_Hz;
+    ``option`` names the file in an error."""
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
-        raise StudyError(f"--signal = {path}: unknown format {suffix or '(no suffix)'}; one of {', '.join(FORMATS)}")
+        raise StudyError(f"{option} = {path}: unknown format {suffix or '(no suffix)'}; one of {', '.join(FORMATS)}")
     if not path.is_file():
-        raise StudyError(f"--signal = {path}: no such file")
+        raise StudyError(f"{option} = {path}: no such file")
     try:
         if suffix in (".csv", ".txt"):
-            return _csv(path)
+            return _csv(path, option)
         if suffix == ".npz":
             with np.load(path) as z:
                 return _arrays(z.items())
@@ -94,18 +95,20 @@ def channels(path, rate_Hz=None):
         try:
             import pyarrow.parquet as pq
         except ImportError:
-            raise StudyError(f"--signal = {path}: Parquet needs pyarrow (pip install pyarrow)") from None
+            raise StudyError(f"{option} = {path}: Parquet needs pyarrow (pip install pyarrow)") from None
         table = pq.read_table(path)
         return {name: table.column(name).to_numpy() for name in table.column_names}
     except StudyError:
         raise
     except (OSError, ValueError) as err:
-        raise StudyError(f"--signal = {path}: cannot be read ({' '.join(str(err).split())})") from None
+        raise StudyError(f"{option} = {path}: cannot be read ({' '.join(str(err).split())})") from None
 
 
-def read(path, column=None, rate_Hz=None):
-    """The samples (float) of one channel of a record file."""
-    return np.asarray(_pick(channels(path, rate_Hz), column, path), dtype=float)
+def read(path, column=None, rate_Hz=None, option="--signal"):
+    """The samples (float) of one channel of a record file (``option``: "--signal" or "--tacho",
+    named in an error with its column option)."""
+    return np.asarray(_pick(channels(path, rate_Hz, option), column, path, f"{option}-column" if option != "--signal"
+                            else "--column"), dtype=float)
 
 
 def clipped_run(x):
@@ -141,3 +144,15 @@ def check(x, rate_Hz, slowest_Hz, mesh_Hz):
     if x.size < need:
         raise StudyError(f"--signal: {x.size} samples = {x.size / rate_Hz:.4g} s, shorter than one revolution of "
                          f"the slower member ({1 / slowest_Hz:.4g} s at {slowest_Hz:.6g} Hz: {need} samples)", value=x.size)
+
+
+def check_tacho(tacho, x):
+    """StudyError (one line) for a tacho channel that cannot time the record x: not 1-D and of
+    x's length, or a sample not finite."""
+    if tacho.ndim != 1 or tacho.size != x.size:
+        raise StudyError(f"--tacho: {tacho.size} samples, the signal {x.size}; both channels must be sampled together "
+                         "over the same span", value=tacho.size)
+    bad = np.flatnonzero(~np.isfinite(tacho))
+    if bad.size:
+        raise StudyError(f"--tacho: {bad.size} samples are not finite (NaN or inf), the first at sample {bad[0]}",
+                         value=float(tacho[bad[0]]))
