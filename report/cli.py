@@ -8,7 +8,8 @@
     gearfault fem [--study ...] [--set ...] [--at-deg A ...] [--profile N] [--json]   2-D FEM cross-check
     gearfault report [--study ...] [--set ...] [--out DIR] [--format html,pdf] [--no-cache]
     gearfault sweep SPEC.toml --out DIR [--workers N | --scheduler ADDRESS]; gearfault sweep --summary DIR
-    gearfault diagnose --signal FILE --rate-Hz R --speed-Hz S [--study ...] [--column NAME] [--snr-dB DB] [--json]
+    gearfault diagnose --signal FILE --rate-Hz R (--speed-Hz S | --tacho FILE[:COLUMN]) [--study ...] [--column NAME]
+                       [--snr-dB DB] [--report DIR] [--json]
     gearfault keys [--json | --markdown]                  the study keys: unit, allowed, default, meaning
     gearfault init [PATH] [--from STUDY]                  a commented starter study
     gearfault --version
@@ -137,8 +138,13 @@ def _parser():
     _common(g)
     g.add_argument("--signal", required=True, metavar="FILE", help="record: .csv, .txt, .npz, .mat, .wav or .parquet")
     g.add_argument("--rate-Hz", dest="rate_hz", type=float, required=True, metavar="R", help="sampling rate (Hz)")
-    g.add_argument("--speed-Hz", dest="speed_hz", type=float, required=True, metavar="S",
-                   help="rotation frequency of the driving member (Hz), constant")
+    g.add_argument("--speed-Hz", dest="speed_hz", type=float, metavar="S",
+                   help="rotation frequency of the driving member (Hz), constant; with --tacho optional (its mean)")
+    g.add_argument("--tacho", metavar="FILE[:COLUMN]", help="once-per-revolution pulse channel sampled with the signal, "
+                                                              "for a varying speed (order tracking)")
+    g.add_argument("--tacho-column", metavar="NAME", help="the tacho's channel (of --tacho, or else of --signal's file)")
+    g.add_argument("--tacho-member", choices=("pinion", "gear"), help="the member the tacho pulses once per revolution "
+                                                                       "of (default: the driving member)")
     g.add_argument("--column", metavar="NAME", help="the channel of a file with several (name or index)")
     g.add_argument("--snr-dB", dest="snr_db", type=float, metavar="DB",
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
@@ -489,13 +495,19 @@ def _stability(args, st):
 
 def _diagnose(args, st):
     from gearfault import api
-    r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db)
+    tacho, tacho_column = _tacho_source(args.tacho, args.tacho_column)
+    r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db, tacho=tacho,
+                     tacho_column=tacho_column, tacho_member=args.tacho_member)
     r.pop("signals")
     if args.json:
         _print_json({"study": st.label, "signal": args.signal, **r})
         return
     print(f"study: {st.label}   signal: {args.signal}, {r['samples']} samples at {r['rate_Hz']:g} Hz "
           f"({r['duration_s']:.4g} s); mesh {r['mesh_Hz']:.6g} Hz")
+    if "tacho" in r:
+        tc = r["tacho"]
+        print(f"tacho ({tc['member']}): {tc['pulses']} pulses; driving speed {tc['speed_mean_Hz']:.6g} Hz mean, "
+              f"{tc['speed_min_Hz']:.6g}-{tc['speed_max_Hz']:.6g} Hz over its revolutions (order-tracked)")
     names = [k for k in r["members"]["pinion"] if k not in ("shaft_Hz", "mesh_order", "samples_per_revolution")]
     print(f"{'indicator':<24}" + "".join(f"{m + ' (' + str(v['mesh_order']) + 'T)':>16}" for m, v in r["members"].items()))
     for name in names:
@@ -506,6 +518,18 @@ def _diagnose(args, st):
               f"first {inf['window_s']:.4g} s")
         for name, p in sorted(inf["posterior"].items(), key=lambda kv: -kv[1]):
             print(f"  {name:<22}{p:10.4f}")
+
+
+def _tacho_source(tacho, column):
+    """(file, column) of --tacho FILE[:COLUMN] and --tacho-column (the part after the last colon is
+    a column unless the whole is a file)."""
+    import os
+    if tacho and ":" in tacho and not os.path.exists(tacho):
+        tacho, name = tacho.rsplit(":", 1)
+        if column is not None and column != name:
+            raise StudyError(f"--tacho-column = {column}: --tacho names the column {name}")
+        column = name
+    return tacho, column
 
 
 def _format_warning(message, category, filename, lineno, file=None, line=None):
