@@ -9,6 +9,7 @@
 Angles are rotations of the driving member in degrees from the engagement of a tooth pair;
 everything else is SI, with the unit in every column and key name.
 """
+import os
 import warnings
 from dataclasses import dataclass
 
@@ -485,7 +486,7 @@ def response_figure(result, path):
 
 
 def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, draws=10, tacho=None,
-             tacho_column=None, tacho_member=None):
+             tacho_column=None, tacho_member=None, report=None, progress=None):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -499,8 +500,14 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     (condition.OrderTracker) and ``speed_Hz``, optional then, the tacho's mean (a stated one must
     agree within TACHO_SPEED_TOLERANCE). With ``snr_dB`` (the record's SNR), ``inference``: the
     posterior over the fault hypotheses of analysis.inference (a library of ``draws`` simulated
-    records per hypothesis)."""
+    records per hypothesis). ``report``: a folder to write the diagnosis report into
+    (document.diagnosis_report, HTML and PDF; with an inference, beside the record its most
+    probable hypothesis' best match simulated at the record's rate), checked before any work;
+    ``progress(message)`` reports its steps."""
     from gearfault.engine import condition, recording
+    if report is not None:
+        from gearfault.document import diagnosis_report
+        diagnosis_report.check(report)
     low, high = KEYS["dynamics.input_speed_Hz"].low, KEYS["dynamics.input_speed_Hz"].high
     given = (("--rate-Hz", rate_Hz, 1.0, 1e9),) + ((("--speed-Hz", speed_Hz, low, high),) if speed_Hz is not None else ())
     for name, value, lo, hi in given:
@@ -539,12 +546,39 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
            "duration_s": x.size / rate_Hz, "members": members, "signals": parts}
     if tracker is not None:
         out["tacho"] = {"member": member, "pulses": int(tracker.times.size), "first_pulse_s": float(tracker.times[0]),
-                        "speed_mean_Hz": float(mean), "speed_min_Hz": float(slowest), "speed_max_Hz": float(fastest)}
+                        "speed_mean_Hz": float(mean), "speed_min_Hz": float(slowest), "speed_max_Hz": float(fastest),
+                        "period_change_max": float(condition.period_change(tracker.times).max())}
     if snr_dB is not None:
         from gearfault.analysis import inference
         more = {} if tracker is None else {"tacho": pulses}
         out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, **more)
+    if report is not None:
+        simulated = _best_match(study, out) if "inference" in out else None
+        source = os.fspath(signal) if _is_file(signal) else "(array)"
+        out["report"] = str(diagnosis_report.write(report, study, out, x, source, simulated,
+                                                   progress=progress or (lambda message: None)))
     return out
+
+
+def _best_match(study, diagnosis):
+    """(label, samples, rate) of the acceleration the most probable hypothesis' best match
+    (inference "best_match": study values) simulates over two revolutions of the slower member at
+    the record's speed and rate; None, with a warning, if it cannot be simulated."""
+    inf = diagnosis["inference"]
+    name = inf["most_probable"]
+    values = {"dynamics.input_speed_Hz": diagnosis["speed_Hz"], **inf["hypotheses"][name].get("best_match", {}),
+              "measurement.sample_rate_Hz": diagnosis["rate_Hz"]}
+    slowest = min(m["shaft_Hz"] for m in diagnosis["members"].values())
+    try:
+        acc = simulate(study.with_values(values), duration_s=min(diagnosis["duration_s"], 2 / slowest)).measured[
+            "acceleration"]
+    except StudyError as err:
+        warnings.warn(f"--report: the best match of {name!r} is not shown: it cannot be simulated ({err})")
+        return None
+    shown_values = ", ".join(f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
+                             for k, v in inf["hypotheses"][name].get("best_match", {}).items())
+    return (f"{name}" + (f" ({shown_values})" if shown_values else ""), acc.to_numpy(),
+            1.0 / (acc.index[1] - acc.index[0]))
 
 
 #: Largest relative difference between a stated --speed-Hz and the tacho's mean driving speed.

@@ -148,6 +148,8 @@ def _parser():
     g.add_argument("--column", metavar="NAME", help="the channel of a file with several (name or index)")
     g.add_argument("--snr-dB", dest="snr_db", type=float, metavar="DB",
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
+    g.add_argument("--report", metavar="DIR", help="also write the diagnosis report (HTML, PDF, JSON) into DIR: new, "
+                                                   "empty or an earlier gearfault report (replaced when it succeeds)")
     g.add_argument("--json", action="store_true", help="print one JSON object")
     k = sub.add_parser("keys", help="the study keys: unit, allowed range, default and meaning")
     k.add_argument("--json", action="store_true", help="print one JSON object")
@@ -497,7 +499,8 @@ def _diagnose(args, st):
     from gearfault import api
     tacho, tacho_column = _tacho_source(args.tacho, args.tacho_column)
     r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db, tacho=tacho,
-                     tacho_column=tacho_column, tacho_member=args.tacho_member)
+                     tacho_column=tacho_column, tacho_member=args.tacho_member, report=args.report,
+                     progress=lambda msg: print(f"[report] {msg}", file=sys.stderr, flush=True))
     r.pop("signals")
     if args.json:
         _print_json({"study": st.label, "signal": args.signal, **r})
@@ -512,6 +515,8 @@ def _diagnose(args, st):
     print(f"{'indicator':<24}" + "".join(f"{m + ' (' + str(v['mesh_order']) + 'T)':>16}" for m, v in r["members"].items()))
     for name in names:
         print(f"{name:<24}" + "".join(f"{v[name]:>16.6g}" for v in r["members"].values()))
+    if "report" in r:
+        print(f"report: {r['report']}")
     if "inference" in r:
         inf = r["inference"]
         print(f"inference: {inf['method']}; {inf['draws']} simulated records per hypothesis, noise {inf['snr_dB']:g} dB, "

@@ -13,6 +13,8 @@ from gearfault.engine.keys import KEYS
 
 #: (first author's name and year as the key sources write them, authors, year, title, published)
 WORKS = (
+    ("Fyfe 1997", "K. R. Fyfe, E. D. S. Munck", 1997, "Analysis of computed order tracking",
+     "Mech. Syst. Signal Process. 11(2), 187–205"),
     ("Feder 1980", "J. Feder", 1980, "Random sequential adsorption", "J. Theor. Biol. 87(2), 237–254"),
     ("He 2007", "S. He, R. Gunda, R. Singh", 2007,
      "Effect of sliding friction on the dynamics of spur gear pair with realistic time-varying stiffness",
@@ -41,6 +43,12 @@ WORKS = (
      "Improved time-varying mesh stiffness model of cracked spur gears", "Eng. Fail. Anal. 55, 271–287"),
     ("Ma 2016", "H. Ma, Z. Li, M. Feng, R. Feng, B. Wen", 2016,
      "Time-varying mesh stiffness calculation of spur gears with spalling defect", "Eng. Fail. Anal. 66, 166–176"),
+    ("McFadden 1986", "P. D. McFadden", 1986,
+     "Detecting fatigue cracks in gears by amplitude and phase demodulation of the meshing vibration",
+     "J. Vib. Acoust. Stress Reliab. Des. 108(2), 165–170"),
+    ("McFadden 1987", "P. D. McFadden", 1987,
+     "A revised model for the extraction of periodic waveforms by time domain averaging",
+     "Mech. Syst. Signal Process. 1(1), 83–95"),
     ("Mohammed 2013", "O. D. Mohammed, M. Rantatalo, J.-O. Aidanpää", 2013,
      "Improving mesh stiffness calculation of cracked gears for the purpose of vibration-based fault analysis",
      "Eng. Fail. Anal. 34, 235–251"),
@@ -53,6 +61,8 @@ WORKS = (
     ("Özgüven 1988", "H. N. Özgüven, D. R. Houser", 1988, "Mathematical models used in gear dynamics — a review",
      "J. Sound Vib. 121(3), 383–411"),
     ("Rao 2011", "S. S. Rao", 2011, "Mechanical Vibrations, 5th ed.", "Prentice Hall"),
+    ("Samuel 2005", "P. D. Samuel, D. J. Pines", 2005,
+     "A review of vibration-based techniques for helicopter transmission diagnostics", "J. Sound Vib. 282(1–2), 475–508"),
     ("Sainsot 2004", "P. Sainsot, P. Velex, O. Duverger", 2004,
      "Contribution of gear body to tooth deflections — a new bidimensional analytical formula",
      "J. Mech. Des. 126(4), 748–752"),
@@ -65,6 +75,8 @@ WORKS = (
      "Non-linear dynamics of gear-pair systems with periodic stiffness and backlash", "J. Sound Vib. 229(2), 287–310"),
     ("Tian 2004", "X. Tian", 2004, "Dynamic simulation for system response of gearbox including localized gear faults",
      "M.Sc. dissertation, University of Alberta"),
+    ("Unser 1999", "M. Unser", 1999, "Splines: a perfect fit for signal and image processing",
+     "IEEE Signal Process. Mag. 16(6), 22–38"),
     ("Vaishya 2001", "M. Vaishya, R. Singh", 2001,
      "Sliding friction-induced non-linearity and parametric effects in gear dynamics", "J. Sound Vib. 248(4), 671–694"),
     ("Wu 2008", "S. Wu, M. J. Zuo, A. Parey", 2008, "Simulation of spur gear dynamics and estimation of fault growth",
@@ -72,6 +84,8 @@ WORKS = (
     ("Yang 1987", "D. C. H. Yang, J. Y. Lin", 1987,
      "Hertzian damping, tooth friction and bending elasticity in gear impact dynamics",
      "J. Mech. Trans. Autom. Des. 109(2), 189–196"),
+    ("Zakrajsek 1993", "J. J. Zakrajsek, D. P. Townsend, H. J. Decker", 1993,
+     "An analysis of gear fault detection methods as applied to pitting fatigue failure data", "NASA TM-105950"),
     ("Zheng 2022", "Zheng, Hu, He, Xiao, Zhang", 2022, "", "Mech. Mach. Theory 175, 104958"),
     ("ISO 53:1998", "ISO 53:1998", 1998, "Cylindrical gears for general and heavy engineering — Standard basic rack tooth profile",
      "International Organization for Standardization"),
@@ -117,8 +131,14 @@ def reference_list(study, citations=(), extra_texts=("ISO 6336-1",)):
     """{"study": the study's citations, "works": the WORKS cited, by first author and year,
     the standards last}. ``extra_texts``: what else the report cites (the notes' sources; the
     ISO 6336-1 stiffness beside the TVMS summary)."""
-    texts = cited_texts(study) + list(extra_texts)
-    works = [w for w in WORKS if any(_cites(w, t) for t in texts)]
     return {"study": list(citations), "formula_thesis": FORMULA_THESIS,
-            "works": [{"authors": w[1], "year": w[2], "title": w[3], "published": w[4]}
-                      for w in sorted(works, key=lambda w: (w[0].startswith("ISO"), w[0]))]}
+            "works": works_cited(cited_texts(study) + list(extra_texts))}
+
+
+def works_cited(texts):
+    """[{"authors", "year", "title", "published"}] of the WORKS any of ``texts`` cites (a text's
+    line breaks read as spaces), by first author and year, the standards last."""
+    texts = [" ".join(t.split()) for t in texts]
+    works = [w for w in WORKS if any(_cites(w, t) for t in texts)]
+    return [{"authors": w[1], "year": w[2], "title": w[3], "published": w[4]}
+            for w in sorted(works, key=lambda w: (w[0].startswith("ISO"), w[0]))]

@@ -126,13 +126,19 @@ def pulse_times(tacho, rate_Hz):
                          f"{MIN_PULSES} are needed (two revolutions of the tacho's member)", value=int(rising.size))
     times = (rising + (level - p[rising]) / (p[rising + 1] - p[rising])) / rate_Hz
     period = np.diff(times)
-    jump = np.abs(period[1:] / period[:-1] - 1.0)
-    if jump.size and jump.max() > PULSE_JUMP:
+    jump = period_change(times)
+    if jump.max() > PULSE_JUMP:
         k = int(np.argmax(jump))
         raise StudyError(f"--tacho: irregular pulses: revolution {k + 2} lasts {period[k + 1]:.4g} s after "
                          f"{period[k]:.4g} s ({100 * jump[k]:.0f} % change, at most {100 * PULSE_JUMP:.0f} %: a missed "
                          f"or extra pulse, or not one pulse per revolution)", value=float(jump[k]))
     return times
+
+
+def period_change(times):
+    """|T_{k+1} / T_k - 1|: the relative change of each revolution's period from the one before."""
+    period = np.diff(times)
+    return np.abs(period[1:] / period[:-1] - 1.0)
 
 
 class OrderTracker:
