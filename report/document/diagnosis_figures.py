@@ -18,6 +18,13 @@ from gearfault.engine import signals
 BAND_SD = 2.0
 
 
+def _legend_above(fig, ax):
+    """One legend for the figure, above its axes (off the data: nothing for figures._svg to move)."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.98), ncol=min(len(labels), 3), frameon=False,
+               fontsize=6.5)
+
+
 def records_figure(records, mesh_Hz, shown_s):
     """Time histories (the first ``shown_s`` s) and amplitude spectra up to f_s / 2 of the records
     {label: (samples, rate in Hz)}, one column each."""
@@ -60,7 +67,7 @@ def averages_figure(parts, members):
         ax.set_xlim(0, 360)
         ax.set_xticks(range(0, 361, 45))
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=6.5)
+    _legend_above(fig, axes[0][0])
     axes[-1][0].set_xlabel("shaft angle of the member (deg)")
     return figures._svg(fig)
 
@@ -79,7 +86,7 @@ def drivers_figure(drivers):
     ax.set_xlabel("(observed − healthy mean) / healthy standard deviation")
     ax.set_xlim(min(-3 * BAND_SD, z.min() * 1.1), max(3 * BAND_SD, z.max() * 1.1))
     ax.grid(alpha=0.3, axis="x")
-    ax.legend(loc="lower right", fontsize=6.5)
+    _legend_above(fig, ax)
     return figures._svg(fig)
 
 
@@ -116,7 +123,7 @@ def posterior_figure(hypotheses):
         right.set_ylabel("probability per grid point")
         right.set_ylim(bottom=0)
         right.grid(alpha=0.3)
-        right.legend(loc="upper right", fontsize=6)
+        _legend_above(fig, right)
     return figures._svg(fig)
 
 
