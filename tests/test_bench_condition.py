@@ -6,6 +6,7 @@ import pytest
 
 from cpu_timing import least_cpu
 from gearfault.api import diagnose
+from gearfault.engine import replay
 
 pytestmark = pytest.mark.bench
 
@@ -30,7 +31,7 @@ def test_diagnose_a_minute_at_50_kHz_with_a_tacho(thesis):
     t = np.arange(int(60 * rate)) / rate
     turns = 20.0 * (t + 0.05 / np.pi * (1 - np.cos(np.pi * t)))              # gear revolutions
     x = np.cos(2 * np.pi * 48 * turns) + np.random.default_rng(0).normal(0, 0.1, t.size)
-    tacho = np.exp(-0.5 * ((((turns + 0.5) % 1) - 0.5) / 0.01) ** 2)
+    tacho = replay.pulses(turns)
     diagnose(thesis, x[:100_000], rate, tacho=tacho[:100_000])
     cpu, out = least_cpu(lambda: diagnose(thesis, x, rate, tacho=tacho), 3)
     print(f"diagnose of 60 s at 50 kHz with a tacho: {cpu:.3f} s CPU")

@@ -10,7 +10,7 @@ import pytest
 
 import gearfault
 from gearfault.api import diagnose
-from gearfault.engine import condition
+from gearfault.engine import condition, replay
 from gearfault.engine.keys import StudyError
 from gearfault_cli import assert_one_line_error, run
 
@@ -20,14 +20,12 @@ PULSE_WIDTH = 0.01                          # the tacho's Gaussian pulse, standa
 
 
 def warp(t):
-    """tau(t): the time of the constant-speed record at time t of the warped one (speed
-    SPEED (1 + WARP sin(2 pi WARP_HZ t)), so tau' = 1 + WARP sin(...))."""
-    return t + WARP / (2 * np.pi * WARP_HZ) * (1 - np.cos(2 * np.pi * WARP_HZ * t))
+    """tau(t): the time of the constant-speed record at time t of the warped one."""
+    return replay.warp(t, WARP, WARP_HZ)
 
 
 def pulses(turns):
-    """A tacho: one Gaussian pulse per revolution, centred on whole revolutions (fixed in angle)."""
-    return np.exp(-0.5 * ((((turns + 0.5) % 1) - 0.5) / PULSE_WIDTH) ** 2)
+    return replay.pulses(turns, PULSE_WIDTH)
 
 
 @pytest.fixture(scope="module")

@@ -11,6 +11,7 @@ import pytest
 
 from gearfault import api
 from gearfault.document import diagnosis_report
+from gearfault.engine import replay
 from gearfault.engine.keys import StudyError
 from gearfault_cli import assert_one_line_error, run
 from test_diagnose import RATE, SPEED, synthetic
@@ -75,7 +76,7 @@ def test_report_with_inference_and_validation(thesis, tmp_path, monkeypatch):
     monkeypatch.setattr(inference, "infer", lambda *a, **k: INFERENCE)
     turns = SPEED * np.arange(int(0.3 * RATE)) / RATE
     x = synthetic(0.3)
-    d = api.diagnose(thesis, x, RATE, snr_dB=20.0, tacho=np.exp(-0.5 * ((((turns + 0.5) % 1) - 0.5) / 0.01) ** 2))
+    d = api.diagnose(thesis, x, RATE, snr_dB=20.0, tacho=replay.pulses(turns))
     d["validation"] = VALIDATION
     simulated = api._best_match(thesis, d)
     label, y, rate = simulated

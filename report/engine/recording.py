@@ -1,8 +1,10 @@
 """A measured vibration record: one channel read from a file, and the checks it must pass
 before condition monitoring (engine.condition) can use it.
 
-Formats by suffix: .csv/.txt (comma-separated, an optional header row of names), .npz (numpy
-arrays by name), .mat (MATLAB, scipy.io.loadmat), .wav (scipy.io.wavfile; channels 0, 1, ...),
+Formats by suffix: .csv/.txt (comma-, tab- or space-separated, an optional header row of names;
+e.g. the SpectraQuest gearbox records of the OpenEI "Gearbox Fault Diagnosis Data": four
+accelerometer columns, 0-3, tab-separated), .npz (numpy arrays by name), .mat (MATLAB,
+scipy.io.loadmat), .wav (scipy.io.wavfile; channels 0, 1, ...),
 .parquet (with pyarrow). A file with one channel needs no ``column``; otherwise it names one
 (a name, or the index of a column of an unnamed table or a WAV file).
 """
@@ -41,15 +43,18 @@ def _table(data, names):
 
 
 def _csv(path, option):
+    """A table of numbers: comma-separated, or else separated by tabs or spaces (a separator at a
+    line's end, as in the SpectraQuest gearbox records, ignored); blank lines skipped."""
     with open(path) as f:
-        first = f.readline()
-    cells = [c.strip() for c in first.split(",")]
+        blank, first = next(((i, line) for i, line in enumerate(f) if line.strip()), (0, ""))
+    delimiter = "," if "," in first else None
+    cells = [c.strip() for c in first.split(delimiter)]
     try:
         [float(c) for c in cells]
         names, skip = None, 0
     except ValueError:
-        names, skip = cells, 1
-    data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+        names, skip = cells, blank + 1
+    data = np.loadtxt(path, delimiter=delimiter, skiprows=skip, ndmin=2)
     if names is not None and len(names) != data.shape[1]:
         raise StudyError(f"{option} {path}: {len(names)} names in the header but {data.shape[1]} columns")
     return _table(data, names)
