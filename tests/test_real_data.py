@@ -30,6 +30,9 @@ def test_replay_matches_the_fourier_series():
     rate, n = 1000.0, 200
     rng = np.random.default_rng(3)
     period = np.fft.irfft(rng.normal(size=n // 2 + 1) * (np.arange(n // 2 + 1) < 0.4 * n), n=n)
+    t = np.linspace(0, 1, 100001)
+    speed = np.gradient(replay.warp(t, 0.05, 2.0), t)                        # tau' = 1 + a sin(2 pi f_v t)
+    assert speed == pytest.approx(1 + 0.05 * np.sin(2 * np.pi * 2.0 * t), abs=1e-4)
     x, tacho = replay.replay(period, rate, 1.0, 5.0, variation=0.0)
     assert np.allclose(x, np.tile(period, 5), atol=1e-12)
     x, tacho = replay.replay(period, rate, 1.0, 5.0, variation=0.05, variation_Hz=2.0)
