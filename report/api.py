@@ -526,8 +526,8 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
                              "tacho= (its samples or a file)")
         pulses = _channel(signal if tacho is None else tacho, tacho_column, rate_Hz, "--tacho")
         recording.check_tacho(pulses, x)
-        tracker = condition.OrderTracker(x, rate_Hz, condition.pulse_times(pulses, rate_Hz))
-        mean, slowest, fastest = (f * teeth[member] / teeth[driving] for f in tracker.speed_Hz())
+        times = condition.pulse_times(pulses, rate_Hz)
+        mean, slowest, fastest = (f * teeth[member] / teeth[driving] for f in condition.tacho_speed_Hz(times))
         if speed_Hz is not None and abs(speed_Hz / mean - 1) > TACHO_SPEED_TOLERANCE:
             raise StudyError(f"--speed-Hz = {speed_Hz:g}: the tacho's pulses give a driving speed of {mean:.6g} Hz "
                              f"(mean); they must agree within {100 * TACHO_SPEED_TOLERANCE:g} % (is the tacho on the "
@@ -538,6 +538,8 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     speeds = {m: speed_Hz * teeth[driving] / z for m, z in teeth.items()}
     mesh = teeth[driving] * speed_Hz
     recording.check(x, rate_Hz, min(speeds.values()), mesh)
+    if tacho is not None or tacho_column is not None:
+        tracker = condition.OrderTracker(x, rate_Hz, times)
     members, parts = {}, {}
     for m, z in teeth.items():
         tracked = None if tracker is None else (tracker, teeth[member] / z)

@@ -114,6 +114,8 @@ def test_tacho_refusals_one_line(thesis, tmp_path, record):
                            ({"tacho_column": "tacho"}, "--tacho-column: names a channel of the signal's file")):
         with pytest.raises(StudyError, match=needle):
             diagnose(thesis, x, rate, **({"tacho": tacho} if "speed_Hz" in kwargs else {}), **kwargs)
+    with pytest.raises(StudyError, match="--signal: 1 samples are not finite"):      # the record checked first
+        diagnose(thesis, np.where(np.arange(x.size) == 7, np.nan, x), rate, tacho=tacho)
     path = tmp_path / "rec.npz"
     np.savez(path, acc=x, missing=missing)
     assert_one_line_error(run("diagnose", "--signal", f"{path}", "--column", "acc", "--rate-Hz", repr(float(rate)),

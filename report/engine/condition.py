@@ -141,6 +141,13 @@ def period_change(times):
     return np.abs(period[1:] / period[:-1] - 1.0)
 
 
+def tacho_speed_Hz(times):
+    """(mean, lowest, highest) rotation frequency of the tacho's member over its revolutions
+    between the pulse ``times``."""
+    period = np.diff(times)
+    return period.size / (times[-1] - times[0]), 1.0 / period.max(), 1.0 / period.min()
+
+
 class OrderTracker:
     """Computed order tracking of one record by the pulse times of its tacho (module doc)."""
 
@@ -152,11 +159,6 @@ class OrderTracker:
         up = fft.irfft(fft.rfft(x, workers=1), n=TRACKING_UPSAMPLE * x.size, workers=1) * TRACKING_UPSAMPLE
         self.coefficients = ndimage.spline_filter1d(up, TRACKING_SPLINE, mode="mirror")
 
-    def speed_Hz(self):
-        """(mean, lowest, highest) rotation frequency of the tacho's member, over its revolutions."""
-        period = np.diff(self.times)
-        return (period.size / (self.times[-1] - self.times[0]), 1.0 / period.max(), 1.0 / period.min())
-
     def revolutions(self, ratio, samples=None):
         """(N, y): the N whole revolutions, from the first pulse, of a member turning ``ratio``
         revolutions per tacho revolution, resampled to Q per revolution, y of shape (N, Q)."""
@@ -165,7 +167,7 @@ class OrderTracker:
         if n < 1:
             raise StudyError(f"--tacho: {self.times.size} pulses span {self.times.size - 1} revolutions of the tacho's "
                              f"member, less than one of a member turning {ratio:.6g} times as fast", value=n)
-        q = int(samples or samples_per_revolution(self.rate_Hz, ratio * self.speed_Hz()[1]))
+        q = int(samples or samples_per_revolution(self.rate_Hz, ratio * tacho_speed_Hz(self.times)[1]))
         t = self.time_at(np.arange(n * q) / (q * ratio))
         y = ndimage.map_coordinates(self.coefficients, [t * (TRACKING_UPSAMPLE * self.rate_Hz)], order=TRACKING_SPLINE,
                                     prefilter=False, mode="mirror")
