@@ -124,7 +124,8 @@ def test_tacho_refusals_one_line(thesis, tmp_path, record):
 
 def test_tacho_through_the_command_line(thesis, tmp_path, record):
     """--tacho FILE:COLUMN and --tacho-column (a channel of the signal's file) give the numbers of
-    the API with the arrays; --speed-Hz, optional, is the tacho's mean."""
+    the API with the arrays; --speed-Hz, optional, is the tacho's mean; --report writes the
+    diagnosis report."""
     rate, _, x, tacho = record
     rec, tac = tmp_path / "rec.npz", tmp_path / "tacho.npz"
     np.savez(rec, acc=x, tacho=tacho)
@@ -132,8 +133,13 @@ def test_tacho_through_the_command_line(thesis, tmp_path, record):
     want = diagnose(thesis, x, rate, tacho=tacho)
     assert diagnose(thesis, rec, rate, column="acc", tacho_column="tacho")["members"] == want["members"]
     done = run("diagnose", "--signal", f"{rec}", "--column", "acc", "--rate-Hz", repr(float(rate)), "--json",
-               "--tacho", f"{tac}:keyphasor", "--speed-Hz", "20")
+               "--tacho", f"{tac}:keyphasor", "--speed-Hz", "20", "--report", f"{tmp_path / 'report'}")
     assert done.returncode == 0, done.stderr
     got = json.loads(done.stdout)
+    assert got["report"] == f"{tmp_path / 'report'}"
+    assert json.loads((tmp_path / "report" / "diagnosis.json").read_text())["tacho"]["pulses"] == got["tacho"]["pulses"]
+    pypdf = pytest.importorskip("pypdf")
+    text = " ".join(p.extract_text() for p in pypdf.PdfReader(tmp_path / "report" / "report.pdf").pages)
+    assert "Diagnosis of a vibration record" in text and "order-tracked by its tacho" in " ".join(text.split())
     assert got["speed_Hz"] == pytest.approx(want["speed_Hz"], rel=1e-12)
     assert got["members"]["pinion"]["fm4"] == pytest.approx(want["members"]["pinion"]["fm4"], rel=1e-9)

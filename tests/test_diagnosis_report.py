@@ -45,11 +45,12 @@ VALIDATION = {"records": 30, "labels": ["healthy", "crack (pinion)", "pitting (p
 
 
 def test_report_of_a_record_without_inference(thesis, tmp_path):
-    """HTML, PDF and JSON; the JSON holds the diagnosis's numbers; a second report replaces the first."""
-    pypdf = pytest.importorskip("pypdf")
+    """HTML and JSON (the PDF: tests/test_condition_tacho.py, through the command line); the JSON
+    holds the diagnosis's numbers; a second report replaces the first."""
     x = synthetic()
     out = tmp_path / "diag"
-    d = api.diagnose(thesis, x, RATE, SPEED, report=out)
+    d = api.diagnose(thesis, x, RATE, SPEED)
+    d["report"] = str(diagnosis_report.write(out, thesis, d, x, formats=("html",), progress=lambda m: None))
     assert d["report"] == str(out)
     numbers = json.loads((out / "diagnosis.json").read_text())
     assert numbers["members"]["pinion"]["fm4"] == pytest.approx(d["members"]["pinion"]["fm4"], rel=1e-12)
@@ -59,11 +60,8 @@ def test_report_of_a_record_without_inference(thesis, tmp_path):
     assert "longest run at an extreme value: 1" in html and "20 revolutions averaged" in html
     assert f"{d['members']['pinion']['fm4']:.4g}" in html
     assert "Fyfe, E. D. S. Munck (1997)" in html
-    text = " ".join(p.extract_text() for p in pypdf.PdfReader(out / "report.pdf").pages)
-    assert "Diagnosis of a vibration record" in text and "Synchronous averages and indicators" in text
     again = api.diagnose(thesis, 2 * x, RATE, SPEED)
     diagnosis_report.write(out, thesis, again, 2 * x, formats=("html",), progress=lambda m: None)
-    assert not (out / "report.pdf").exists()                    # the earlier report replaced whole
     assert json.loads((out / "diagnosis.json").read_text())["members"]["pinion"]["rms"] == pytest.approx(
         2 * d["members"]["pinion"]["rms"])
 
