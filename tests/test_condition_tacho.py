@@ -67,6 +67,23 @@ def test_the_tacho_undoes_a_varying_speed(thesis, record):
     assert flat["rms"] < 0.5 * reference["rms"] and flat["fm4"] < 0.5 * reference["fm4"]
 
 
+def test_at_constant_speed_tracking_is_the_synchronous_average(thesis, record):
+    """Two implementations: at a constant speed the order-tracked average (pulse times, splines) is
+    the FFT path's (condition.synchronous_average), turned to the angle of the first pulse."""
+    rate, exact, x, _ = record
+    t = np.arange(x.size) / rate
+    steady = exact(t)
+    tracked = diagnose(thesis, steady, rate, tacho=pulses(SPEED * t))
+    fft_path = diagnose(thesis, steady, rate, SPEED)
+    a, b = (d["signals"]["pinion"]["average"] for d in (fft_path, tracked))
+    assert a.size == b.size
+    k = np.arange(a.size // 2 + 1)
+    turned = np.fft.irfft(np.fft.rfft(a) * np.exp(2j * np.pi * k * F_P * tracked["tacho"]["first_pulse_s"]), n=a.size)
+    error = np.sqrt(np.mean((turned - b) ** 2)) / np.std(a)
+    assert error < 0.01
+    assert tracked["speed_Hz"] == pytest.approx(SPEED, rel=1e-6)
+
+
 def test_a_tacho_on_the_pinion_gives_the_same_average(thesis, record):
     """The stated member: pulses once per pinion revolution give the pinion's average of the gear's
     tacho, shifted by the pinion angle between their first pulses."""
