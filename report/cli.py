@@ -140,12 +140,12 @@ def _parser():
     g.add_argument("--rate-Hz", dest="rate_hz", type=float, required=True, metavar="R", help="sampling rate (Hz)")
     g.add_argument("--speed-Hz", dest="speed_hz", type=float, metavar="S",
                    help="rotation frequency of the driving member (Hz), constant; with --tacho optional (its mean)")
+    g.add_argument("--column", metavar="NAME", help="the channel of a file with several (name or index)")
     g.add_argument("--tacho", metavar="FILE[:COLUMN]", help="once-per-revolution pulse channel sampled with the signal, "
                                                               "for a varying speed (order tracking)")
     g.add_argument("--tacho-column", metavar="NAME", help="the tacho's channel (of --tacho, or else of --signal's file)")
     g.add_argument("--tacho-member", choices=("pinion", "gear"), help="the member the tacho pulses once per revolution "
                                                                        "of (default: the driving member)")
-    g.add_argument("--column", metavar="NAME", help="the channel of a file with several (name or index)")
     g.add_argument("--snr-dB", dest="snr_db", type=float, metavar="DB",
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
     g.add_argument("--report", metavar="DIR", help="also write the diagnosis report (HTML, PDF, JSON) into DIR: new, "
