@@ -167,3 +167,22 @@ def test_no_page_is_less_than_half_used_except_before_a_major_section(report, pd
     for i, f in enumerate(fill[1:-1], start=1):
         if f < 0.5:
             assert any(pdf_text[i + 1].startswith(h) for h in majors), (i + 1, round(f, 2), pdf_text[i + 1][:60])
+
+
+#: ASCII stand-ins a typeset page never shows: a one-letter symbol with an underscore subscript
+#: ('u_f', 'q_max'; not a key such as fault.crack_rule), a number in C notation ('5.832e-15',
+#: '2.068e+11'), 'um' for µm, 'x10' for ×10, a negative zero.
+ASCII_STAND_INS = re.compile(r"(?<![\w.])[A-Za-z]_[A-Za-z0-9]{1,5}(?![\w(])|(?<![\w.])\d+(?:\.\d+)?e[+-]?\d+\b"
+                             r"|\d um\b|\bx10|(?<![\w.−-])-0(?![\w.])")
+
+
+def ascii_stand_ins(pages):
+    """(page, stand-in) of every ASCII stand-in in the text of PDF pages."""
+    return [(i + 1, m.group(0)) for i, page in enumerate(pages) for m in ASCII_STAND_INS.finditer(page)]
+
+
+def test_the_pdf_text_has_no_ascii_stand_ins(pdf_text):
+    assert ascii_stand_ins(["u_f, q_max, 5.832e-15, 0.06 um, x10, -0 "]) == [
+        (1, "u_f"), (1, "q_max"), (1, "5.832e-15"), (1, "6 um"), (1, "x10"), (1, "-0")]    # the check is not blind
+    assert ascii_stand_ins(["model.fillet_uf; fault.crack_rule; 1.8×10⁻¹³; -0.5; 0.06 µm"]) == []
+    assert ascii_stand_ins(pdf_text) == []

@@ -99,12 +99,47 @@ _SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 
 
 def scientific(value, digits=5):
-    """A number for a publication table: '%.5g', its exponent as ×10ⁿ ('6.56e+07' -> '6.56×10⁷')."""
+    """A number for a publication table: '%.5g', its exponent as ×10ⁿ ('6.56e+07' -> '6.56×10⁷');
+    a zero, also a negative one, is '0'."""
     text = f"{value:.{digits}g}"
+    if float(text) == 0.0:
+        return "0"
     if "e" not in text:
         return text
     mantissa, exponent = text.split("e")
     return f"{mantissa}×10{str(int(exponent)).translate(_SUPERSCRIPT)}"
+
+
+def significant(value, digits=4, floor=None):
+    """A measured value in a table column: ``digits`` significant figures ('%.4g', ×10ⁿ); below
+    ``floor`` (the column's round-off level) '≈ 0', since such a value is numerical noise."""
+    if floor is not None and abs(value) < floor:
+        return "≈ 0"
+    return scientific(value, digits)
+
+
+#: Text the typesetting pass leaves alone: code, scripts, styles, inline figures and formulas.
+_VERBATIM = re.compile(r"(<(code|script|style|svg|math|title)\b.*?</\2>|<[^>]+>)", re.S)
+#: A one-letter symbol with an ASCII subscript ('u_f', 'q_max', 'T_g', 'r_int'), not a key like 'crack_rule'.
+_ASCII_SUB = re.compile(r"(?<![\w.])([A-Za-z])_([A-Za-z0-9]{1,5})(?![\w(]|\.\w)")
+#: A number in C notation ('1.8e-13').
+_ASCII_EXP = re.compile(r"(?<![\w.])(-?\d+(?:\.\d+)?)e([+-]?\d+)(?!\w|\.\d)")
+
+
+def typeset(html):
+    """The text of the page (outside tags, code, scripts and figures) with its ASCII stand-ins
+    typeset: one-letter symbols with a subscript as <sub> ('q_max' -> q<sub>max</sub>), numbers
+    in C notation as ×10ⁿ."""
+    def text(part):
+        part = _ASCII_SUB.sub(r"\1<sub>\2</sub>", part)
+        return _ASCII_EXP.sub(lambda m: scientific(float(m.group(0)), 6), part)
+    out, i = [], 0
+    for m in _VERBATIM.finditer(html):
+        out.append(text(html[i:m.start()]))
+        out.append(m.group(0))
+        i = m.end()
+    out.append(text(html[i:]))
+    return "".join(out)
 
 
 def subscripts(symbol):
@@ -134,12 +169,12 @@ def _render(st, tmp, formats, progress):
     env = jinja2.Environment(loader=jinja2.PackageLoader("gearfault.document", "templates"), autoescape=True,
                              undefined=jinja2.StrictUndefined)
     env.filters["data_uri"] = lambda svg: "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode()
-    env.filters["sci"], env.filters["sub"] = scientific, subscripts
+    env.filters["sci"], env.filters["sub"], env.filters["sig"] = scientific, subscripts, significant
     template = env.get_template("report.html.j2")
 
     def render(**changes):      # twice: the list of figures and tables is read from the first pass
         first = template.render(**{**ctx, **changes})
-        return unbroken_units(listing(template.render(**{**ctx, **changes, "listing": listing(first)[1]}))[0])
+        return typeset(unbroken_units(listing(template.render(**{**ctx, **changes, "listing": listing(first)[1]}))[0]))
     progress("HTML")
     (tmp / "index.html").write_text(render(pdf=False))
     _write_data(ctx, tmp)

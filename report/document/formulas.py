@@ -83,7 +83,11 @@ def symbol_html(latex):
             elif name in ("mathbf", "mathrm") + tuple(_ACCENTS):
                 inner, i = group(latex, i)
                 html = symbol_html(inner)
-                out.append(f"<b>{html}</b>" if name == "mathbf" else html + _ACCENTS[name] if name in _ACCENTS else html)
+                if name == "mathbf":
+                    html = f"<b>{html}</b>"
+                elif name in _ACCENTS:   # inside the markup, so the accent combines with its letter
+                    html = re.sub(r"((?:</\w+>)*)$", lambda m: _ACCENTS[name] + m.group(1), html, count=1)
+                out.append(html)
             else:
                 raise ValueError(f"symbol {latex!r}: \\{name} has no HTML form")
         elif ch in "_^":
