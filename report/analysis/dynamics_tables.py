@@ -16,7 +16,7 @@ from gearfault.analysis import ladder
 from gearfault.engine import dynamics, faults, references, signals
 
 SIGNALS = {"displacement": "m", "acceleration": "m_s2"}
-INDICATORS = ("crest_factor", "skewness", "kurtosis", "sideband_index", "rms")
+INDICATORS = ("crest_factor", "skewness", "kurtosis", "sideband_index", "rms", "fm4", "na4")
 
 
 @dataclass

@@ -221,6 +221,8 @@ def _dynamics_part(st, style, progress):
     by_level = [case(0.0, "none")] + [case(cracks[-1], lv) for lv in levels] if levels else []
     worst = [case(0.0, "none")] + [case(cracks[-1], lv) for lv in levels]
     every = [case(mm, level) for mm, level in runs]
+    for c in every:       # FM4 and NA4 of a response with no line off the mesh harmonics are kurtoses of round-off
+        c["round_off"] = {sig: _off_mesh_share(*c["spectrum"][sig], f_m) < ROUND_OFF for sig in c["spectrum"]}
     rows = dyn["rows"]
     faulty = rows[1:]
     cols = {}
@@ -237,6 +239,7 @@ def _dynamics_part(st, style, progress):
                             sorted({0.0, 0.01, 0.05, st["dynamics.mesh_damping_ratio"]}))
     return {
         "dyn": dyn, "timing": timing, "dyn_columns": cols, "f_max": f_max,
+        "round_off": {c["case"]: c["round_off"] for c in every},
         "steady": runs[(0.0, "none")].summary["steady_state"], "chart": chart,
         "stability_svg": figures.stability_figure(chart),
         "candidates": dynamics_tables.explanations(st),
@@ -248,8 +251,22 @@ def _dynamics_part(st, style, progress):
         "spectra_crack_svg": figures.spectra_figure(by_crack, style, f_m, f_r, f_max) if by_crack else None,
         "spectra_level_svg": figures.spectra_figure(by_level, style, f_m, f_r, f_max) if by_level else None,
         "sideband_svg": figures.sideband_figure(worst, style, f_m, f_r, dyn["probe_Hz"]),
+        "zoom_svg": figures.passage_zoom_figure(worst, style, 1.0 / f_m),
         "indicators_svg": figures.indicators_figure(rows, style, INDICATOR_NAMES),
     }
+
+
+#: Share of a spectrum's RMS off the mesh harmonics below which that part is numerical round-off.
+ROUND_OFF = 1e-8
+
+
+def _off_mesh_share(f, a, f_mesh):
+    """RMS of the spectral lines off the mesh harmonics over the RMS of all lines (f > 0): 0 for
+    a response that repeats every mesh period."""
+    k = f / f_mesh
+    off = (f > 0) & (np.abs(k - np.round(k)) > 1e-6)
+    total = np.sum(a[f > 0] ** 2)
+    return float(np.sqrt(np.sum(a[off] ** 2) / total)) if total > 0 else 0.0
 
 
 def _members(st):
@@ -394,7 +411,8 @@ def explanations(healthy, dyn):
 def own_results(healthy, fault, dyn):
     """The verdict of a study without references: sentences on its own results."""
     s, z = healthy["summary"], healthy["zones"]
-    out = [f"The healthy pair's mesh stiffness varies between {s['min_N_per_m'] / 1e8:.3f} and "
+    low = fault["tables"]["crack"]["healthy"]["min_tvms_N_per_m"]["computed"]      # the passage's, as Tables 3-4
+    out = [f"The healthy pair's mesh stiffness varies between {low / 1e8:.3f} and "
            f"{s['max_N_per_m'] / 1e8:.3f}×10⁸ N/m (mean {s['mean_N_per_m'] / 1e8:.3f}×10⁸ N/m) at a contact ratio "
            f"of {z['contact_ratio']:.3f}."]
     t = fault["tables"]
@@ -414,6 +432,39 @@ def own_results(healthy, fault, dyn):
     return out
 
 
+def conclusions(verdicts, own, fault, dyn):
+    """The conclusions, generated from the verdict (if the study has references) and the study's
+    own results: what reproduces and what does not, what the faults do to the stiffness and the
+    vibration, which indicators respond, equal levels, and the stability of the operating point."""
+    out = []
+    if verdicts:
+        groups = {}
+        for v in verdicts:
+            groups.setdefault(v["verdict"], []).append(v["label"])
+        out.append("Against the reference values: " + "; ".join(f"{', '.join(labels)} {verdict}"
+                                                              for verdict, labels in groups.items()) + ".")
+    out += own
+    for a, b in fault["equal_levels"]:
+        out.append(f"{a.capitalize()} and {b} pitting give the same minimum stiffness: the pits the {b} level adds lie "
+                   "where they do not change it.")
+    rows = dyn["dyn"]["rows"]
+    if len(rows) > 1:
+        h = rows[0]["indicators"]
+        worst = max(rows[1:], key=lambda r: r["max_displacement_m"]["computed"])
+        w = worst["indicators"]
+        said = [f"{name} {100 * (w[f'{key}_acceleration'] / h[f'{key}_acceleration'] - 1):+.0f} %"
+                for key, name in (("rms", "RMS"), ("crest_factor", "crest factor"), ("kurtosis", "kurtosis"))
+                if h[f"{key}_acceleration"]]
+        line = f"Against the healthy pair, the acceleration of {worst['case']} changes by: {', '.join(said)}"
+        if not dyn["round_off"][worst["case"]]["acceleration"]:
+            line += f"; its FM4 is {w['fm4_acceleration']:.2f} and its NA4 {w['na4_acceleration']:.2f} (3 for Gaussian noise)"
+        out.append(line + ".")
+    steady = dyn["steady"]
+    out.append(f"The healthy operating point is {'stable' if steady['stable'] else 'unstable'}: the largest Floquet "
+               f"multiplier of its orbit is {steady['largest_floquet_multiplier']:.6f} per period.")
+    return out
+
+
 def context(st, progress=print):
     """Everything the template shows, computed from the study."""
     levels = ladder.pitting_levels(st)
@@ -430,6 +481,8 @@ def context(st, progress=print):
     notes = [n for n in st.notes if "citation" not in n]
     citations = [n["citation"] for n in st.notes if "citation" in n]
     compared = _compared(fault, healthy, dyn["dyn"]) if st.references else []
+    verdicts = differences.verdicts(compared, notes, explanations(healthy, dyn)) if st.references else None
+    own = own_results(healthy, fault, dyn)
     return {
         "study": st, "options": tvms.model_options(st), "foundation": foundation(st, healthy["points"]), "listing": None,
         "fem_hint": finite_elements.INSTALL_HINT, **healthy, **fault, **dyn,
@@ -437,9 +490,9 @@ def context(st, progress=print):
         "table1": table1(st), "table6": table6(st, dyn["timing"]), "formulas": formulas.appendix(),
         "symbols": formulas.symbols(), "notes": notes,
         "differences": differences.summary(compared) if st.references else None,
-        "verdicts": differences.verdicts(compared, notes, explanations(healthy, dyn)) if st.references else None,
-        "thresholds": differences.THRESHOLDS, "own_results": own_results(healthy, fault, dyn),
-        "bibliography": bibliography.reference_list(st, citations, ["ISO 6336-1"] + [n["source"] for n in notes]), "marks": marks,
+        "verdicts": verdicts, "thresholds": differences.THRESHOLDS, "own_results": own,
+        "conclusions": conclusions(verdicts, own, fault, dyn),
+        "bibliography": bibliography.reference_list(st, citations, ["ISO 6336-1", "Stewart 1977", "Zakrajsek 1993"] + [n["source"] for n in notes]), "marks": marks,
         "interactive": _interactive(fault, dyn, style),
         "built": {"date": datetime.date.today().isoformat(), "version": version, "source_hash": generated.SOURCE_HASH},
     }

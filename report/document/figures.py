@@ -131,7 +131,46 @@ def overlaps(fig):
                 found.append(f"legend of {_name(owner)} covers data of {_name(ax)}")
     for ax in axes:
         found += [f"text {t!r} of {_name(ax)} struck by a spine" for t in _struck(ax, renderer)]
+    found += [f"text {a!r} collides with {b!r}" for a, b in collisions(fig, renderer)]
     return found
+
+
+def _drawn_texts(fig):
+    """Every text a drawn figure shows outside its legends: tick labels (of the ticks in view),
+    axis labels and titles of every axes (secondary axes and colour bars included), its
+    annotations and texts, and the figure's own texts."""
+    out = list(fig.texts) + ([fig._suptitle] if fig._suptitle else [])
+    for ax in fig.axes + [c for ax in fig.axes for c in ax.child_axes]:
+        if not ax.get_visible():
+            continue
+        out += list(ax.texts) + [ax.title, ax._left_title, ax._right_title]
+        if ax.axison:
+            for axis in (ax.xaxis, ax.yaxis):
+                if not axis.get_visible():
+                    continue
+                out.append(axis.label)
+                for tick in axis._update_ticks():
+                    out += [t for t in (tick.label1, tick.label2) if t.get_visible()]
+    return [t for t in out if t.get_visible() and t.get_text().strip()]
+
+
+def collisions(fig, renderer=None):
+    """Pairs of texts of a drawn figure (``_drawn_texts``) whose extents overlap by more than
+    half a point: colliding tick labels, a label over a tick label or a title, overprinted
+    annotations."""
+    if renderer is None:
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+    texts = _drawn_texts(fig)
+    # the text's own box (an annotation's extent would include its arrow)
+    boxes = [matplotlib.text.Text.get_window_extent(t, renderer).padded(-0.5 * fig.dpi / 72) for t in texts]
+    out = []
+    for i, a in enumerate(boxes):
+        for j in range(i + 1, len(boxes)):
+            b = boxes[j]
+            if a.width > 0 and b.width > 0 and a.overlaps(b) and texts[i] is not texts[j]:
+                out.append((texts[i].get_text(), texts[j].get_text()))
+    return out
 
 
 def _struck(ax, renderer):
@@ -513,8 +552,9 @@ def model_figure(drive, driven, inclined):
             ax.annotate("", c + [dx, dy], c, arrowprops=dict(arrowstyle="-|>", lw=0.6, color="0.3"))
             ax.annotate(name, c + [dx + 0.05, dy + 0.05], fontsize=7)
         wall, rim = c + [side * (r + 1.4), 0], c + [side * r, 0]
-        _spring(ax, wall + [0, 0.22], rim + [0, 0.22], "$k_r$")
-        _damper(ax, wall + [0, -0.22], rim + [0, -0.22], "$c_r$")
+        left, right = (wall, rim) if side < 0 else (rim, wall)     # drawn left to right: labels outside the pair
+        _spring(ax, left + [0, 0.22], right + [0, 0.22], "$k_r$")
+        _damper(ax, left + [0, -0.22], right + [0, -0.22], "$c_r$")
         _ground(ax, wall, horizontal=False, outward=side)
         ground = c + [0, -(r + 1.1)]
         _spring(ax, ground + [-0.22, 0], c + [-0.22, -r], "$k_r$")
@@ -575,6 +615,38 @@ def spectral_lines(f, a, f_line, f_max):
     return f[keep], a[keep]
 
 
+def _is_sideband(f, f_mesh, f_line, orders=2):
+    """Lines h f_m + k f_line, h >= 1, 1 <= |k| <= orders (the sidebands of the mesh harmonics)."""
+    k = np.round(f / f_line)
+    offset = k - np.round(f / f_mesh) * round(f_mesh / f_line)
+    return (np.abs(offset) >= 1) & (np.abs(offset) <= orders) & (f > f_mesh / 2)
+
+
+def passage_zoom_figure(cases, style, mesh_period_s, periods=3.0):
+    """Both signals of the given cases over ``periods`` mesh periods centred on the instant where
+    the last case differs most from the first (the healthy pair): the faulty tooth's passage."""
+    t0, healthy = cases[0]["displacement"]
+    t1, worst = cases[-1]["displacement"]
+    n = min(healthy.size, worst.size)
+    centre = t1[int(np.argmax(np.abs(worst[:n] - healthy[:n])))]
+    lo, hi = centre - periods / 2 * mesh_period_s, centre + periods / 2 * mesh_period_s
+    fig, axes = plt.subplots(1, 2, figsize=(WIDTH, 2.4), gridspec_kw={"wspace": 0.3})
+    for ax, sig in zip(axes, SIGNAL_UNITS):
+        unit, scale = SIGNAL_UNITS[sig]
+        for c in cases:
+            t, x = c[sig]
+            keep = (t >= lo) & (t <= hi)
+            kw = style(c["crack_mm"], c["pitting"], int(keep.sum()))
+            ax.plot((t[keep] - centre) * 1e3, x[keep] * scale, label=c["case"], **{**kw, "lw": 0.8})
+        ax.set_title(f"{sig} ({unit})")
+        ax.set_xlabel("time from the largest change (ms)")
+        ax.set_xlim((lo - centre) * 1e3, (hi - centre) * 1e3)
+        ax.grid(alpha=0.3)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(cases),
+               frameon=False, fontsize=6.5)
+    return _svg(fig)
+
+
 def spectra_figure(cases, style, f_mesh, f_line, f_max):
     """One-sided amplitude spectra of both signals as line spectra (the multiples of the
     faulty member's rotation), one row per case with one scale per signal; mesh harmonics
@@ -586,6 +658,8 @@ def spectra_figure(cases, style, f_mesh, f_line, f_max):
             f, a = spectral_lines(*c["spectrum"][sig], f_line, f_max)
             colour = style(c["crack_mm"], c["pitting"])["color"]
             _stems(ax, f, a * scale, color=colour, lw=0.9, rasterized=True)
+            side = _is_sideband(f, f_mesh, f_line)
+            ax.plot(f[side], a[side] * scale, ls="none", marker="v", ms=2.6, mfc="white", mec=colour, mew=0.6)
             ax.set_yscale("log")
             _harmonics(ax, f_mesh, f_max)
             ax.plot([], [], color=colour, label=c["case"])
