@@ -120,3 +120,41 @@ def test_what_differs_is_generated_from_the_references_and_notes(html):
     assert "Severe pitting (Table 4) cannot be reproduced" in verdict
     assert verdict.count("Hertz contact: the thesis prints 1.275") == 1        # with Table 2 only
     assert "Hertz contact" not in section
+
+
+def test_what_a_reader_expects_is_there(html):
+    """Issue 24 item 10: load sharing and the static transmission error, a zoom on the faulty
+    tooth's passage, sideband markers on the full spectra, RMS/FM4/NA4, generated conclusions."""
+    text = re.sub(r"<[^>]+>", "", html)
+    for needle in ("(a) load sharing", "static transmission error δ = F/k", "the faulty tooth's passage: three mesh periods",
+                   "open triangles: their sidebands", "Table 10b: condition indicators", "Conclusions"):
+        assert needle in text, needle
+    conclusions = text[text.index("Drawn by the report from the verdict"):text.index("The reference study")]
+    assert "Thesis, Table 2" in conclusions and "not reproduced" in conclusions
+    assert "The healthy operating point is stable" in conclusions
+
+
+def test_load_shares_follow_equal_deflection(thesis):
+    """The load-sharing figure's data: pairs in contact share the deflection, so each pair
+    carries F k_i / k_m (a closed form, independent of the generated load split) and δ = F / k_m."""
+    import numpy as np
+    from gearfault.engine import faults, tvms
+    theta = np.linspace(0.0, 2 * tvms.zones(thesis)["mesh_period_rad"], 97)
+    r = tvms.mesh_stiffness(faults.case(thesis), theta)
+    F = thesis.line_of_action_load()
+    for pair in ("pair1", "pair2"):
+        np.testing.assert_allclose(r[f"{pair}_load"], F * r[f"{pair}_stiffness"] / r["stiffness"], rtol=1e-9, atol=1e-9 * F)
+    np.testing.assert_allclose(r["pair1_load"] + r["pair2_load"], F, rtol=1e-9)
+
+
+def test_round_off_share_separates_a_mesh_periodic_response():
+    """FM4/NA4 are shown only where the response has lines off the mesh harmonics."""
+    import numpy as np
+    from gearfault.document import content
+    f_m, n, dt = 960.0, 4096, 1.0 / (960.0 * 64)
+    t = np.arange(n) * dt
+    periodic = np.sin(2 * np.pi * f_m * t) + 0.3 * np.sin(4 * np.pi * f_m * t)
+    f, a = content.signals.spectrum(periodic, dt)
+    assert content._off_mesh_share(f, a, f_m) < content.ROUND_OFF
+    f, a = content.signals.spectrum(periodic + 1e-3 * np.sin(2 * np.pi * (f_m + 15.0) * t), dt)
+    assert content._off_mesh_share(f, a, f_m) > 1e-4

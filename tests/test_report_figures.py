@@ -42,3 +42,18 @@ def test_the_check_finds_a_legend_on_the_data():
     ax.annotate("struck", (0.5, 0.99), xytext=(0, 2), textcoords="offset points")
     assert any("struck" in w for w in figures.overlaps(fig))
     plt.close(fig)
+
+
+def test_the_check_finds_colliding_texts():
+    """The text-collision check is not blind: crowded tick labels and overprinted annotations
+    are found; the same axes with few ticks and apart annotations pass."""
+    fig, ax = plt.subplots(figsize=(2, 1.5))
+    ax.plot([0, 1], [0, 1])
+    ax.set_xticks(np.linspace(0, 1, 21), [f"{v:.4f}" for v in np.linspace(0, 1, 21)])
+    assert any("collides" in w for w in figures.overlaps(fig))
+    ax.set_xticks([0, 1], ["0", "1"])
+    assert figures.collisions(fig) == []
+    ax.annotate("$k_r$", (0.5, 0.5))
+    ax.annotate("$c_r$", (0.5, 0.5), xytext=(1, 1), textcoords="offset points")
+    assert figures.collisions(fig) == [("$k_r$", "$c_r$")]
+    plt.close(fig)

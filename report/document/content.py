@@ -134,6 +134,9 @@ def _healthy_part(st, progress):
         "healthy_columns": {**cols, "spread": [spread(p["tvms_N_per_m"], {"references": p["fem_references"]}) for p in points]},
         "tvms_svg": figures.tvms_figure(theta, curve, z, marks, fem_marks, fem_refs, refs),
         "components_svg": figures.components_figure(theta[one], {k: v[one] for k, v in curve.items()}),
+        "sharing_svg": figures.load_sharing_figure(theta, curve, z, st.line_of_action_load()),
+        "ste_um": (float(st.line_of_action_load() / curve["stiffness"].max() * 1e6),
+                   float(st.line_of_action_load() / curve["stiffness"].min() * 1e6)),
         "profile_svg": figures.profile_figure(fem_check["profile"]) if fem_check else None,
     }
 

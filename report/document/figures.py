@@ -361,6 +361,28 @@ def components_figure(theta_rad, result):
     return _svg(fig)
 
 
+def load_sharing_figure(theta_rad, result, zones, load_N):
+    """(a) the share of the line-of-action load F carried by each pair in contact, (b) the static
+    transmission error along the line of action, delta = F / k_m (the healthy pair, no profile
+    errors), over the given angles of the driving member."""
+    deg = np.degrees(theta_rad)
+    fig, axes = plt.subplots(1, 2, figsize=(WIDTH, 2.4), gridspec_kw={"wspace": 0.3})
+    for ax in axes:
+        _zones(ax, zones, deg[-1], label=ax is axes[0])
+        ax.set_xlim(deg[0], deg[-1])
+        ax.set_xlabel("driving-member rotation (°)")
+        ax.grid(alpha=0.3)
+    for name, ls in (("pair1", "-"), ("pair2", "--")):
+        axes[0].plot(deg, 100 * result[f"{name}_load"] / load_N, color="black", ls=ls, lw=1.0,
+                     label=f"pair {name[-1]}")
+    axes[0].set_ylabel("share of the load (%)")
+    axes[0].set_ylim(-5, 140)
+    axes[0].legend(loc="upper right", ncol=3, fontsize=6.5)
+    axes[1].plot(deg, load_N / result["stiffness"] * 1e6, color="black", lw=1.0)
+    axes[1].set_ylabel("static transmission error (µm)")
+    return _svg(fig)
+
+
 def _passage_axes(ax, deg, zones, title, xlabel):
     _zones(ax, zones, deg[-1], label=False)
     ax.set_xlim(deg[0], deg[-1])
