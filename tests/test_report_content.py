@@ -126,11 +126,11 @@ def test_what_a_reader_expects_is_there(html):
     """Issue 24 item 10: load sharing and the static transmission error, a zoom on the faulty
     tooth's passage, sideband markers on the full spectra, RMS/FM4/NA4, generated conclusions."""
     text = re.sub(r"<[^>]+>", "", html)
-    for needle in ("(a) load sharing", "static transmission error δ = F/k", "the faulty tooth's passage: three mesh periods",
+    for needle in ("load sharing and static transmission error of the healthy pair", "static transmission error δ = F/k", "the faulty tooth's passage: three mesh periods",
                    "open triangles: their sidebands", "Table 10b: condition indicators", "Conclusions"):
         assert needle in text, needle
     conclusions = text[text.index("Drawn by the report from the verdict"):text.index("The reference study")]
-    assert "Thesis, Table 2" in conclusions and "not reproduced" in conclusions
+    assert "Thesis, Tables 2, 3, 4 and 5: partly reproduced" in conclusions and "not reproduced" in conclusions
     assert "The healthy operating point is stable" in conclusions
 
 

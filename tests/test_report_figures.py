@@ -57,3 +57,22 @@ def test_the_check_finds_colliding_texts():
     ax.annotate("$c_r$", (0.5, 0.5), xytext=(1, 1), textcoords="offset points")
     assert figures.collisions(fig) == [("$k_r$", "$c_r$")]
     plt.close(fig)
+
+
+def test_the_check_finds_clipped_markers_and_labels_in_another_panel():
+    """Markers cut by the frame (at the corners of tight limits) and tick labels that run into
+    the panel beside them are found; with room around the markers and no such labels, nothing."""
+    fig, axes = plt.subplots(1, 2, figsize=(3, 1.5), gridspec_kw={"wspace": 0.05})
+    axes[0].plot([0, 1], [0, 1], "o", ms=8, label="dots")
+    axes[0].set_xlim(0, 1)
+    axes[0].set_ylim(0, 1)
+    axes[1].plot([0, 1], [0, 1])
+    axes[1].set_yticks([0.0, 0.5, 1.0], ["0.00000", "0.50000", "1.00000"])
+    found = figures.overlaps(fig)
+    assert any("marker of 'dots' clipped" in w for w in found)
+    assert any("runs into the panel" in w for w in found)
+    axes[0].set_xlim(-0.2, 1.2)
+    axes[0].set_ylim(-0.2, 1.2)
+    axes[1].set_yticks([0.0, 0.5, 1.0], ["", "", ""])
+    assert figures.overlaps(fig) == []
+    plt.close(fig)

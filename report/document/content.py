@@ -156,6 +156,14 @@ def equal_levels(rows, tolerance=1e-6):
     return [(a, b) for i, (a, x) in enumerate(k) for b, y in k[i + 1:] if abs(x - y) <= tolerance * abs(y)]
 
 
+def equal_responses(rows, tolerance=1e-9):
+    """Pairs of dynamics cases (labels) whose displacement and acceleration maxima agree within a
+    relative tolerance: the same response."""
+    key = lambda r: (r["max_displacement_m"]["computed"], r["max_acceleration_m_s2"]["computed"])
+    close = lambda x, y: all(abs(a - b) <= tolerance * abs(b) for a, b in zip(x, y))
+    return [(a["case"], b["case"]) for i, a in enumerate(rows) for b in rows[i + 1:] if close(key(a), key(b))]
+
+
 def _fault_part(st, style, progress):
     progress("fault tables and geometry")
     tables = {"crack": fault_tables.crack_table(st), "pitting": fault_tables.pitting_table(st),
@@ -201,6 +209,26 @@ def _fault_part(st, style, progress):
 
 #: Speeds of the report's stability chart (the command's default grid, coarser).
 CHART_SPEEDS = 24
+#: The band-limited acceleration beside the exact one: an accelerometer with a 5 kHz band, one of
+#: the candidate explanations of Table 7c (dynamics_tables.CANDIDATES).
+SENSOR = {"measurement.sensor": "accelerometer", "measurement.bandwidth_Hz": 5000.0}
+
+
+def band_limited(st, runs):
+    """{case key: (dt, acceleration)} of every run through the SENSOR chain (engine.signals.measure,
+    in the periodic steady state of the record), or None when the study's own signals are not the
+    exact ideal ones or the sensor is not resolved at the simulation's rate."""
+    if not signals.ideal_chain(st) or st["dynamics.acceleration"] != "exact":
+        return None
+    sensed = st.with_values(SENSOR)
+    timing = next(iter(runs.values())).timing
+    try:
+        signals.check_chain(sensed, timing)
+    except ValueError:
+        return None
+    period = dynamics.revolution_steps(timing)
+    return {key: signals.measure(r.signals["acceleration"][1], r.signals["acceleration"][0], sensed, period, 1)
+            for key, r in runs.items()}
 
 
 def _dynamics_part(st, style, progress):
@@ -212,12 +240,17 @@ def _dynamics_part(st, style, progress):
     nyquist = min(0.5 / r.signals["acceleration"][0] for r in runs.values())
     f_max = min(3.5 * f_m, nyquist)
 
+    sensed = band_limited(st, runs)
+
     def case(mm, level):
         r = runs[(mm, level)]
         out = {"crack_mm": mm, "pitting": level, "case": ladder.case_label(mm, level), "spectrum": {}}
         for sig, (dt, x) in r.signals.items():
             out[sig] = (np.arange(x.size) * dt, x)
             out["spectrum"][sig] = signals.spectrum(x, dt)
+        if sensed:
+            dt, y = sensed[(mm, level)]
+            out["sensed"] = (np.arange(y.size) * dt, y)
         return out
     cracks, levels = ladder.crack_lengths_mm(st), ladder.pitting_levels(st)
     by_crack = [case(0.0, "none")] + [case(mm, levels[0]) for mm in cracks] if levels else []
@@ -241,8 +274,11 @@ def _dynamics_part(st, style, progress):
     chart = stability.chart(st, np.linspace(speeds[0], speeds[-1], CHART_SPEEDS),
                             sorted({0.0, 0.01, 0.05, st["dynamics.mesh_damping_ratio"]}))
     return {
-        "dyn": dyn, "timing": timing, "dyn_columns": cols, "f_max": f_max,
+        "dyn": dyn, "timing": timing, "dyn_columns": cols, "f_max": f_max, "equal_responses": equal_responses(rows),
         "round_off": {c["case"]: c["round_off"] for c in every},
+        "sensor": {"bandwidth_Hz": SENSOR["measurement.bandwidth_Hz"],
+                   "max_m_s2": {c["case"]: float(np.max(np.abs(c["sensed"][1] - c["sensed"][1].mean()))) for c in every}}
+        if sensed else None,
         "steady": runs[(0.0, "none")].summary["steady_state"], "chart": chart,
         "stability_svg": figures.stability_figure(chart),
         "candidates": dynamics_tables.explanations(st),
@@ -254,7 +290,9 @@ def _dynamics_part(st, style, progress):
         "spectra_crack_svg": figures.spectra_figure(by_crack, style, f_m, f_r, f_max) if by_crack else None,
         "spectra_level_svg": figures.spectra_figure(by_level, style, f_m, f_r, f_max) if by_level else None,
         "sideband_svg": figures.sideband_figure(worst, style, f_m, f_r, dyn["probe_Hz"]),
-        "zoom_svg": figures.passage_zoom_figure(worst, style, 1.0 / f_m),
+        "zoom_svg": figures.passage_zoom_figure(worst, style, 1.0 / f_m,
+                                                sensed_title=f"acceleration, {SENSOR['measurement.bandwidth_Hz'] / 1e3:g} kHz "
+                                                             "accelerometer (m/s²)"),
         "indicators_svg": figures.indicators_figure(rows, style, INDICATOR_NAMES),
     }
 
@@ -443,9 +481,14 @@ def conclusions(verdicts, own, fault, dyn):
     if verdicts:
         groups = {}
         for v in verdicts:
-            groups.setdefault(v["verdict"], []).append(v["label"])
-        out.append("Against the reference values: " + "; ".join(f"{', '.join(labels)} {verdict}"
-                                                              for verdict, labels in groups.items()) + ".")
+            groups.setdefault((v["document"], v["verdict"]), []).append(v)
+        said = []
+        for (document, verdict), vs in groups.items():
+            numbers = [str(v["table"]) for v in vs if v["table"] is not None]
+            tables = (f"Table{'s' if len(numbers) > 1 else ''} " + (", ".join(numbers[:-1]) + " and " if len(numbers) > 1
+                                                                   else "") + numbers[-1]) if numbers else ""
+            said.append(f"{document}{', ' + tables if tables else ''}: {verdict}")
+        out.append("Against the reference values (the verdict): " + "; ".join(said) + ".")
     out += own
     for a, b in fault["equal_levels"]:
         out.append(f"{a.capitalize()} and {b} pitting give the same minimum stiffness: the pits the {b} level adds lie "

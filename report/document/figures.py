@@ -50,7 +50,8 @@ class CaseStyle:
         if MARKERS[pitting] and points:
             k = self.levels.index(pitting) if pitting in self.levels else 0
             step = max(points // 10, 1)
-            kw.update(marker=MARKERS[pitting], ms=3.2, markevery=(k * step // max(len(self.levels), 1), step),
+            start = (2 * k + 1) * step // (2 * max(len(self.levels), 1))      # staggered, none on the frame
+            kw.update(marker=MARKERS[pitting], ms=3.2, markevery=(start, step),
                       mfc="white", mew=0.8)
         return kw
 
@@ -132,7 +133,46 @@ def overlaps(fig):
     for ax in axes:
         found += [f"text {t!r} of {_name(ax)} struck by a spine" for t in _struck(ax, renderer)]
     found += [f"text {a!r} collides with {b!r}" for a, b in collisions(fig, renderer)]
+    found += [f"text {t!r} runs into the panel {_name(ax)}" for t, ax in _on_other_panels(fig, renderer)]
+    for ax in axes:
+        found += [f"marker of {line.get_label()!r} clipped by the frame of {_name(ax)}" for line in _clipped(ax, renderer)]
     return found
+
+
+def _on_other_panels(fig, renderer):
+    """(text, axes) for every text of one axes (``_drawn_texts`` of a panel) that overlaps the
+    frame of another panel with its axis drawn."""
+    panels = [ax for ax in fig.axes if ax.get_visible() and ax.axison]
+    out = []
+    for ax in panels:
+        texts = _drawn_texts_of(ax)
+        for other in panels:
+            if other is not ax:
+                frame = other.get_window_extent(renderer).padded(-1.0)
+                out += [(t.get_text(), other) for t in texts if t.get_window_extent(renderer).overlaps(frame)]
+    return out
+
+
+def _clipped(ax, renderer):
+    """The data lines of an axes with a marker cut by its frame: a marker centre inside the
+    frame nearer to its edge than the marker's radius."""
+    frame = ax.get_window_extent(renderer)
+    out = []
+    for line in ax.lines:
+        if (not line.get_visible() or line.get_marker() in (None, "None", "none", "", " ") or not line.get_clip_on()
+                or line.get_transform() != ax.transData or len(line.get_xdata()) == 0):
+            continue
+        xy = line.get_transform().transform(np.column_stack([line.get_xdata(), line.get_ydata()]).astype(float))
+        every = line.get_markevery()
+        if isinstance(every, int) or (isinstance(every, tuple) and all(isinstance(v, int) for v in every)):
+            start, step = (0, every) if isinstance(every, int) else every
+            xy = xy[start::step]                                  # only the samples that carry a marker
+        r = 0.5 * line.get_markersize() * ax.figure.dpi / 72
+        inside = ((xy[:, 0] >= frame.x0) & (xy[:, 0] <= frame.x1) & (xy[:, 1] >= frame.y0) & (xy[:, 1] <= frame.y1))
+        edge = np.minimum.reduce([xy[:, 0] - frame.x0, frame.x1 - xy[:, 0], xy[:, 1] - frame.y0, frame.y1 - xy[:, 1]])
+        if np.any(inside & (edge < r - 0.5)):
+            out.append(line)
+    return out
 
 
 def _drawn_texts(fig):
@@ -141,13 +181,19 @@ def _drawn_texts(fig):
     annotations and texts, and the figure's own texts."""
     out = list(fig.texts) + ([fig._suptitle] if fig._suptitle else [])
     for ax in fig.axes + [c for ax in fig.axes for c in ax.child_axes]:
-        if not ax.get_visible():
-            continue
-        out += list(ax.texts) + [ax.title, ax._left_title, ax._right_title]
-        if ax.axison:
-            for axis in (ax.xaxis, ax.yaxis):
-                if not axis.get_visible():
-                    continue
+        out += _drawn_texts_of(ax, annotations=True)
+    return [t for t in out if t.get_visible() and t.get_text().strip()]
+
+
+def _drawn_texts_of(ax, annotations=False):
+    """The titles, axis labels and tick labels in view of one axes (with its annotations and
+    texts if ``annotations``), those drawn."""
+    if not ax.get_visible():
+        return []
+    out = (list(ax.texts) if annotations else []) + [ax.title, ax._left_title, ax._right_title]
+    if ax.axison:
+        for axis in (ax.xaxis, ax.yaxis):
+            if axis.get_visible():
                 out.append(axis.label)
                 for tick in axis._update_ticks():
                     out += [t for t in (tick.label1, tick.label2) if t.get_visible()]
@@ -362,7 +408,8 @@ def components_figure(theta_rad, result):
 
 
 def load_sharing_figure(theta_rad, result, zones, load_N):
-    """(a) the share of the line-of-action load F carried by each pair in contact, (b) the static
+    """(a) the share of the line-of-action load F carried by one tooth pair over its passage
+    (and by the next pair), (b) the static
     transmission error along the line of action, delta = F / k_m (the healthy pair, no profile
     errors), over the given angles of the driving member."""
     deg = np.degrees(theta_rad)
@@ -372,12 +419,16 @@ def load_sharing_figure(theta_rad, result, zones, load_N):
         ax.set_xlim(deg[0], deg[-1])
         ax.set_xlabel("driving-member rotation (°)")
         ax.grid(alpha=0.3)
-    for name, ls in (("pair1", "-"), ("pair2", "--")):
-        axes[0].plot(deg, 100 * result[f"{name}_load"] / load_N, color="black", ls=ls, lw=1.0,
-                     label=f"pair {name[-1]}")
+    # one tooth pair over its passage: the engaging pair of the first mesh period, then the
+    # leaving pair of the second; and the pair after it, one mesh period later
+    period, double = math.degrees(zones["mesh_period_rad"]), math.degrees(zones["double_zone_rad"])
+    share = 100 * np.where(deg < period, result["pair1_load"], np.where(deg < period + double, result["pair2_load"], 0.0)) / load_N
+    axes[0].plot(deg, share, color="black", lw=1.0, label="a tooth pair")
+    later = deg >= period
+    axes[0].plot(deg[later], np.interp(deg[later] - period, deg, share), color="black", ls="--", lw=1.0, label="the next pair")
     axes[0].set_ylabel("share of the load (%)")
     axes[0].set_ylim(-5, 140)
-    axes[0].legend(loc="upper right", ncol=3, fontsize=6.5)
+    axes[0].legend(loc="upper right", fontsize=6.5)
     axes[1].plot(deg, load_N / result["stiffness"] * 1e6, color="black", lw=1.0)
     axes[1].set_ylabel("static transmission error (µm)")
     return _svg(fig)
@@ -644,25 +695,34 @@ def _is_sideband(f, f_mesh, f_line, orders=2):
     return (np.abs(offset) >= 1) & (np.abs(offset) <= orders) & (f > f_mesh / 2)
 
 
-def passage_zoom_figure(cases, style, mesh_period_s, periods=3.0):
-    """Both signals of the given cases over ``periods`` mesh periods centred on the instant where
-    the last case differs most from the first (the healthy pair): the faulty tooth's passage."""
+def passage_zoom_figure(cases, style, mesh_period_s, periods=3.0, sensed_title=""):
+    """Both signals of the given cases (and their band-limited acceleration "sensed", if they
+    carry one, titled ``sensed_title``) over ``periods`` mesh periods centred on the instant where
+    the last case differs most from the first (the healthy pair): the faulty tooth's passage. The
+    records are whole revolutions of a periodic orbit, so the window wraps around their ends."""
     t0, healthy = cases[0]["displacement"]
     t1, worst = cases[-1]["displacement"]
     n = min(healthy.size, worst.size)
     centre = t1[int(np.argmax(np.abs(worst[:n] - healthy[:n])))]
-    lo, hi = centre - periods / 2 * mesh_period_s, centre + periods / 2 * mesh_period_s
-    fig, axes = plt.subplots(1, 2, figsize=(WIDTH, 2.4), gridspec_kw={"wspace": 0.3})
-    for ax, sig in zip(axes, SIGNAL_UNITS):
-        unit, scale = SIGNAL_UNITS[sig]
+    half = periods / 2 * mesh_period_s
+    panels = [(sig, f"{sig} ({unit})") for sig, (unit, _) in SIGNAL_UNITS.items()]
+    if "sensed" in cases[0]:
+        panels.append(("sensed", sensed_title))
+    fig, axes = plt.subplots(1, len(panels), figsize=(WIDTH, 2.4), gridspec_kw={"wspace": 0.35})
+    for ax, (sig, title) in zip(axes, panels):
+        scale = SIGNAL_UNITS.get(sig, SIGNAL_UNITS["acceleration"])[1]
         for c in cases:
             t, x = c[sig]
-            keep = (t >= lo) & (t <= hi)
-            kw = style(c["crack_mm"], c["pitting"], int(keep.sum()))
-            ax.plot((t[keep] - centre) * 1e3, x[keep] * scale, label=c["case"], **{**kw, "lw": 0.8})
-        ax.set_title(f"{sig} ({unit})")
+            span = t[1] * t.size                                   # the record: whole revolutions of its periodic orbit
+            t = (t - centre + span / 2) % span - span / 2            # so it wraps around the instant
+            order = np.argsort(t)
+            t, x = t[order], x[order]
+            keep = np.abs(t) <= half
+            kw = style(c["crack_mm"], c["pitting"])              # line styles only: no marker on the short window
+            ax.plot(t[keep] * 1e3, x[keep] * scale, label=c["case"], **{**kw, "lw": 0.8})
+        ax.set_title(title)
         ax.set_xlabel("time from the largest change (ms)")
-        ax.set_xlim((lo - centre) * 1e3, (hi - centre) * 1e3)
+        ax.set_xlim(-half * 1e3, half * 1e3)
         ax.grid(alpha=0.3)
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(cases),
                frameon=False, fontsize=6.5)
@@ -740,7 +800,7 @@ def indicators_figure(rows, style, names):
     healthy = rows[0]
     levels = list(dict.fromkeys(r["pitting"] for r in rows[1:]))
     fig, axes = plt.subplots(len(SIGNAL_UNITS), len(names), figsize=(WIDTH, 4.4), sharex=True, squeeze=False,
-                             gridspec_kw={"wspace": 0.45, "hspace": 0.35})
+                             gridspec_kw={"wspace": 0.6, "hspace": 0.35})
     span = max(r["crack_mm"] for r in rows) or 1.0
     for i, sig in enumerate(SIGNAL_UNITS):
         for j, (key, label) in enumerate(names.items()):
