@@ -321,3 +321,19 @@ def test_another_pairs_pdf_summarises_its_own_results_without_thesis_wording(own
     assert n == 1 and "[T] §4.1" in text
     for needle in ("Thesis", "thesis", "†", "‡", "The reference study", "Verdict", "Table 2's", "Tables 3–4", "19T", "48T"):
         assert needle not in text, needle
+
+
+def test_another_pairs_pdf_is_typeset_full_and_concluded(own_report, tmp_path):
+    """The other pair's PDF: no ASCII stand-in, no page less than half used but before a major
+    section, and conclusions of its own (no verdict)."""
+    import shutil
+
+    from pypdf import PdfReader
+    from test_report_pages import ascii_stand_ins, underused_pages
+    pages = [" ".join(p.extract_text().split()) for p in PdfReader(own_report / "report.pdf").pages]
+    assert ascii_stand_ins(pages) == []
+    if shutil.which("pdftoppm"):
+        assert underused_pages(own_report, pages, tmp_path) == []
+    text = " ".join(pages)
+    conclusions = text[text.index("Drawn by the report from the study's own results"):text.index("Works the formulas")]
+    assert "The healthy pair's mesh stiffness varies between" in conclusions and "Against the reference values" not in conclusions

@@ -151,9 +151,16 @@ def test_no_page_is_less_than_half_used_except_before_a_major_section(report, pd
     than half used is the title page, the last page, or one before a major (h2) section."""
     if not shutil.which("pdftoppm"):
         pytest.skip("pdftoppm (poppler-utils) is needed to render the pages: apt-get install poppler-utils")
-    subprocess.run(["pdftoppm", "-r", "30", "-gray", str(report[0] / "report.pdf"), str(tmp_path / "f")], check=True)
+    assert underused_pages(report[0], pdf_text, tmp_path) == []
+
+
+def underused_pages(folder, pdf_text, tmp_path):
+    """(page, fill, start of the next page) of every page but the first and the last that is
+    less than half used (the last inked row of the text area over its height) and not followed
+    by a major (h2) section."""
+    subprocess.run(["pdftoppm", "-r", "30", "-gray", str(folder / "report.pdf"), str(tmp_path / "f")], check=True)
     from matplotlib.image import imread
-    html = (report[0] / "index.html").read_text()
+    html = (folder / "index.html").read_text()
     majors = [" ".join(re.sub(r"<[^>]+>", "", h).split()) for h in re.findall(r"<h2[^>]*>(.*?)</h2>", html)]
     pages = sorted(tmp_path.glob("f-*.pgm"))
     fill = []
@@ -164,9 +171,8 @@ def test_no_page_is_less_than_half_used_except_before_a_major_section(report, pd
         ink = np.where((im[top:bottom - 8] < 0.8).any(axis=1))[0]        # less the page number's line
         fill.append((ink[-1] + 1) / (bottom - 8 - top) if ink.size else 0.0)
     assert len(fill) == len(pdf_text)
-    for i, f in enumerate(fill[1:-1], start=1):
-        if f < 0.5:
-            assert any(pdf_text[i + 1].startswith(h) for h in majors), (i + 1, round(f, 2), pdf_text[i + 1][:60])
+    return [(i + 1, round(f, 2), pdf_text[i + 1][:60]) for i, f in enumerate(fill[1:-1], start=1)
+            if f < 0.5 and not any(pdf_text[i + 1].startswith(h) for h in majors)]
 
 
 #: ASCII stand-ins a typeset page never shows: a one-letter symbol with an underscore subscript
