@@ -177,9 +177,9 @@ def underused_pages(folder, pdf_text, tmp_path):
 
 #: ASCII stand-ins a typeset page never shows: a one-letter symbol with an underscore subscript
 #: ('u_f', 'q_max'; not a key such as fault.crack_rule), a number in C notation ('5.832e-15',
-#: '2.068e+11'), 'um' for µm, 'x10' for ×10, a negative zero.
-ASCII_STAND_INS = re.compile(r"(?<![\w.])[A-Za-z]_[A-Za-z0-9]{1,5}(?![\w(])|(?<![\w.])\d+(?:\.\d+)?e[+-]?\d+\b"
-                             r"|\d um\b|\bx10|(?<![\w.−-])-0(?![\w.])")
+#: '2.068e+11'), 'um' for µm, 'x10' for ×10, a negative zero, a caret power ('F^p').
+ASCII_STAND_INS = re.compile(r"(?<![\w.])[A-Za-zα-ωΑ-Ω]_[A-Za-z0-9]{1,5}(?![\w(])|(?<![\w.])\d+(?:\.\d+)?e[+-]?\d+\b"
+                             r"|\d um\b|\bx10|(?<![\w.−-])-0(?![\w.])|\w\^\w")
 
 
 def ascii_stand_ins(pages):
@@ -188,7 +188,7 @@ def ascii_stand_ins(pages):
 
 
 def test_the_pdf_text_has_no_ascii_stand_ins(pdf_text):
-    assert ascii_stand_ins(["u_f, q_max, 5.832e-15, 0.06 um, x10, -0 "]) == [
-        (1, "u_f"), (1, "q_max"), (1, "5.832e-15"), (1, "6 um"), (1, "x10"), (1, "-0")]    # the check is not blind
+    assert ascii_stand_ins(["u_f, q_max, 5.832e-15, 0.06 um, x10, -0 θ_f b F^p"]) == [
+        (1, "u_f"), (1, "q_max"), (1, "5.832e-15"), (1, "6 um"), (1, "x10"), (1, "-0"), (1, "θ_f"), (1, "F^p")]    # the check is not blind
     assert ascii_stand_ins(["model.fillet_uf; fault.crack_rule; 1.8×10⁻¹³; -0.5; 0.06 µm"]) == []
     assert ascii_stand_ins(pdf_text) == []

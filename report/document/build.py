@@ -121,17 +121,19 @@ def significant(value, digits=4, floor=None):
 #: Text the typesetting pass leaves alone: code, scripts, styles, inline figures and formulas.
 _VERBATIM = re.compile(r"(<(code|script|style|svg|math|title)\b.*?</\2>|<[^>]+>)", re.S)
 #: A one-letter symbol with an ASCII subscript ('u_f', 'q_max', 'T_g', 'r_int'), not a key like 'crack_rule'.
-_ASCII_SUB = re.compile(r"(?<![\w.])([A-Za-z])_([A-Za-z0-9]{1,5})(?![\w(]|\.\w)")
+_ASCII_SUB = re.compile(r"(?<![\w.])([A-Za-zα-ωΑ-Ω])_([A-Za-z0-9]{1,5})(?![\w(]|\.\w)")
+#: An ASCII power ('F^p', 'm/N^p').
+_ASCII_POW = re.compile(r"(?<=[\w)])\^([A-Za-z0-9]{1,3})(?!\w)")
 #: A number in C notation ('1.8e-13').
 _ASCII_EXP = re.compile(r"(?<![\w.])(-?\d+(?:\.\d+)?)e([+-]?\d+)(?!\w|\.\d)")
 
 
 def typeset(html):
     """The text of the page (outside tags, code, scripts and figures) with its ASCII stand-ins
-    typeset: one-letter symbols with a subscript as <sub> ('q_max' -> q<sub>max</sub>), numbers
-    in C notation as ×10ⁿ."""
+    typeset: one-letter symbols with a subscript as <sub> ('q_max' -> q<sub>max</sub>), powers
+    as <sup> ('F^p'), numbers in C notation as ×10ⁿ."""
     def text(part):
-        part = _ASCII_SUB.sub(r"\1<sub>\2</sub>", part)
+        part = _ASCII_POW.sub(r"<sup>\1</sup>", _ASCII_SUB.sub(r"\1<sub>\2</sub>", part))
         return _ASCII_EXP.sub(lambda m: scientific(float(m.group(0)), 6), part)
     out, i = [], 0
     for m in _VERBATIM.finditer(html):

@@ -292,7 +292,7 @@ def _dynamics_part(st, style, progress):
         "sideband_svg": figures.sideband_figure(worst, style, f_m, f_r, dyn["probe_Hz"]),
         "zoom_svg": figures.passage_zoom_figure(worst, style, 1.0 / f_m,
                                                 sensed_title=f"acceleration, {SENSOR['measurement.bandwidth_Hz'] / 1e3:g} kHz "
-                                                             "accelerometer (m/s²)"),
+                                                             "sensor (m/s²)"),
         "indicators_svg": figures.indicators_figure(rows, style, INDICATOR_NAMES),
     }
 

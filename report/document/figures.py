@@ -721,7 +721,7 @@ def passage_zoom_figure(cases, style, mesh_period_s, periods=3.0, sensed_title="
             kw = style(c["crack_mm"], c["pitting"])              # line styles only: no marker on the short window
             ax.plot(t[keep] * 1e3, x[keep] * scale, label=c["case"], **{**kw, "lw": 0.8})
         ax.set_title(title)
-        ax.set_xlabel("time from the largest change (ms)")
+        ax.set_xlabel("time (ms)")
         ax.set_xlim(-half * 1e3, half * 1e3)
         ax.grid(alpha=0.3)
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(cases),
