@@ -64,7 +64,7 @@ def test_every_figure_the_issue_names_is_there(html):
                     "at every pitting level", "amplitude spectra", "the lines around 2f<sub>m</sub>",
                     "crest factor, skewness, kurtosis and sideband index"):
         assert caption in html, caption
-    assert "moderate pitting and severe pitting over" in html and "Where curves coincide within 0.1 %" in html and "the staggered markers show each" in html
+    assert "moderate pitting and severe pitting over" in html and "Where curves coincide within 0.1\u00a0%" in html and "the staggered markers show each" in html
 
 
 def test_one_look_per_case():
@@ -158,3 +158,14 @@ def test_round_off_share_separates_a_mesh_periodic_response():
     assert content._off_mesh_share(f, a, f_m) < content.ROUND_OFF
     f, a = content.signals.spectrum(periodic + 1e-3 * np.sin(2 * np.pi * (f_m + 15.0) * t), dt)
     assert content._off_mesh_share(f, a, f_m) > 1e-4
+
+
+def test_typeset_sets_ascii_stand_ins_and_keeps_units_on_the_line():
+    """build.typeset: subscripts, powers, ×10ⁿ and a no-break space before units in the text,
+    never in code, scripts or figures, nor in a key such as fault.crack_rule."""
+    from gearfault.document.build import typeset
+    out = typeset('<p>u_f and q_max, θ_f; b F^p; misses by 1.8e-13; 419.8 N, 3 N/m; fault.crack_rule</p>'
+                  '<code>model.fillet_uf u_f</code><script>{"x": 1e-3}</script><svg><text>h_q</text></svg>')
+    assert out.startswith("<p>u<sub>f</sub> and q<sub>max</sub>, θ<sub>f</sub>; b F<sup>p</sup>; misses by 1.8×10⁻¹³; "
+                          '419.8\u00a0N, 3\u00a0<span class="nw">N/m</span>; fault.crack_rule</p>')
+    assert out.endswith('<code>model.fillet_uf u_f</code><script>{"x": 1e-3}</script><svg><text>h_q</text></svg>')

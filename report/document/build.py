@@ -124,6 +124,8 @@ _VERBATIM = re.compile(r"(<(code|script|style|svg|math|title)\b.*?</\2>|<[^>]+>)
 _ASCII_SUB = re.compile(r"(?<![\w.])([A-Za-zα-ωΑ-Ω])_([A-Za-z0-9]{1,5})(?![\w(]|\.\w)")
 #: An ASCII power ('F^p', 'm/N^p').
 _ASCII_POW = re.compile(r"(?<=[\w)])\^([A-Za-z0-9]{1,3})(?!\w)")
+#: The space between a number and its unit ('419.8 N', '10⁸ N/m', '0.06 µm').
+_UNIT_SPACE = re.compile(r"(?<=[\d⁰¹²³⁴⁵⁶⁷⁸⁹]) (N·m|N/m|N s/m|N|mm|µm|µs|ms|m/s²|m|kHz|Hz|s|%|pp|°|GPa|Pa|kg)(?![\w/²·])")
 #: A number in C notation ('1.8e-13').
 _ASCII_EXP = re.compile(r"(?<![\w.])(-?\d+(?:\.\d+)?)e([+-]?\d+)(?!\w|\.\d)")
 
@@ -131,10 +133,13 @@ _ASCII_EXP = re.compile(r"(?<![\w.])(-?\d+(?:\.\d+)?)e([+-]?\d+)(?!\w|\.\d)")
 def typeset(html):
     """The text of the page (outside tags, code, scripts and figures) with its ASCII stand-ins
     typeset: one-letter symbols with a subscript as <sub> ('q_max' -> q<sub>max</sub>), powers
-    as <sup> ('F^p'), numbers in C notation as ×10ⁿ."""
+    as <sup> ('F^p'), numbers in C notation as ×10ⁿ; a number and its unit kept on one line
+    (a no-break space; a unit with a slash in a no-wrap span)."""
     def text(part):
         part = _ASCII_POW.sub(r"<sup>\1</sup>", _ASCII_SUB.sub(r"\1<sub>\2</sub>", part))
-        return _ASCII_EXP.sub(lambda m: scientific(float(m.group(0)), 6), part)
+        part = _ASCII_EXP.sub(lambda m: scientific(float(m.group(0)), 6), part)
+        return _UNIT_SPACE.sub(lambda m: "\u00a0" + (f'<span class="nw">{m.group(1)}</span>' if "/" in m.group(1)
+                                                     else m.group(1).replace(" ", "\u00a0")), part)
     out, i = [], 0
     for m in _VERBATIM.finditer(html):
         out.append(text(html[i:m.start()]))

@@ -452,9 +452,9 @@ def explanations(healthy, dyn):
 def own_results(healthy, fault, dyn):
     """The verdict of a study without references: sentences on its own results."""
     s, z = healthy["summary"], healthy["zones"]
-    low = fault["tables"]["crack"]["healthy"]["min_tvms_N_per_m"]["computed"]      # the passage's, as Tables 3-4
-    out = [f"The healthy pair's mesh stiffness varies between {low / 1e8:.3f} and "
-           f"{s['max_N_per_m'] / 1e8:.3f}×10⁸ N/m (mean {s['mean_N_per_m'] / 1e8:.3f}×10⁸ N/m) at a contact ratio "
+    low = fault["tables"]["crack"]["healthy"]["min_tvms_N_per_m"]["computed"]      # the passage's, as Tables 3-4 give it
+    out = [f"The healthy pair's mesh stiffness varies between {low / 1e8:.4f} and "          # the digits of the tables
+           f"{s['max_N_per_m'] / 1e8:.4f}×10⁸ N/m (mean {s['mean_N_per_m'] / 1e8:.4f}×10⁸ N/m) at a contact ratio "
            f"of {z['contact_ratio']:.3f}."]
     t = fault["tables"]
     for name, what in (("crack", "crack"), ("pitting", "pitting level")):
@@ -467,9 +467,9 @@ def own_results(healthy, fault, dyn):
     if len(rows) > 1:
         h = rows[0]["max_displacement_m"]["computed"]
         w = max(rows[1:], key=lambda r: r["max_displacement_m"]["computed"])
-        out.append(f"The largest vibration displacement, {w['max_displacement_m']['computed'] * 1e6:.3f} µm ({w['case']}), "
+        out.append(f"The largest vibration displacement, {w['max_displacement_m']['computed'] * 1e6:.4f} µm ({w['case']}), "
                    f"is {100 * (w['max_displacement_m']['computed'] / h - 1):+.0f} % against the healthy pair's "
-                   f"{h * 1e6:.3f} µm.")
+                   f"{h * 1e6:.4f} µm.")
     return out
 
 
