@@ -169,3 +169,11 @@ def test_typeset_sets_ascii_stand_ins_and_keeps_units_on_the_line():
     assert out.startswith("<p>u<sub>f</sub> and q<sub>max</sub>, θ<sub>f</sub>; b F<sup>p</sup>; misses by 1.8×10⁻¹³; "
                           '419.8\u00a0N, 3\u00a0<span class="nw">N/m</span>; fault.crack_rule</p>')
     assert out.endswith('<code>model.fillet_uf u_f</code><script>{"x": 1e-3}</script><svg><text>h_q</text></svg>')
+
+
+def test_equal_responses_are_found_for_the_note_under_table7():
+    from gearfault.document import content
+    row = lambda case, d, a: {"case": case, "max_displacement_m": {"computed": d}, "max_acceleration_m_s2": {"computed": a}}
+    rows = [row("healthy", 1e-7, 10.0), row("moderate + 2 mm", 2e-7, 20.0), row("severe + 2 mm", 2e-7 * (1 + 1e-12), 20.0),
+            row("slight + 2 mm", 2e-7, 21.0)]
+    assert content.equal_responses(rows) == [("moderate + 2 mm", "severe + 2 mm")]
