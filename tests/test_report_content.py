@@ -64,7 +64,7 @@ def test_every_figure_the_issue_names_is_there(html):
                     "at every pitting level", "amplitude spectra", "the lines around 2f<sub>m</sub>",
                     "crest factor, skewness, kurtosis and sideband index"):
         assert caption in html, caption
-    assert "moderate pitting and severe pitting over" in html and "Where curves coincide within 0.1 %" in html and "the staggered markers show each" in html
+    assert "moderate pitting and severe pitting over" in html and "Where curves coincide within 0.1\u00a0%" in html and "the staggered markers show each" in html
 
 
 def test_one_look_per_case():
@@ -120,3 +120,60 @@ def test_what_differs_is_generated_from_the_references_and_notes(html):
     assert "Severe pitting (Table 4) cannot be reproduced" in verdict
     assert verdict.count("Hertz contact: the thesis prints 1.275") == 1        # with Table 2 only
     assert "Hertz contact" not in section
+
+
+def test_what_a_reader_expects_is_there(html):
+    """Issue 24 item 10: load sharing and the static transmission error, a zoom on the faulty
+    tooth's passage, sideband markers on the full spectra, RMS/FM4/NA4, generated conclusions."""
+    text = re.sub(r"<[^>]+>", "", html)
+    for needle in ("load sharing and static transmission error of the healthy pair", "static transmission error δ = F/k", "the faulty tooth's passage: three mesh periods",
+                   "open triangles: their sidebands", "Table 10b: condition indicators", "Conclusions"):
+        assert needle in text, needle
+    conclusions = text[text.index("Drawn by the report from the verdict"):text.index("The reference study")]
+    assert "Thesis, Tables 2, 3, 4 and 5: partly reproduced" in conclusions and "not reproduced" in conclusions
+    assert "The healthy operating point is stable" in conclusions
+
+
+def test_load_shares_follow_equal_deflection(thesis):
+    """The load-sharing figure's data: pairs in contact share the deflection, so each pair
+    carries F k_i / k_m (a closed form, independent of the generated load split) and δ = F / k_m."""
+    import numpy as np
+    from gearfault.engine import faults, tvms
+    theta = np.linspace(0.0, 2 * tvms.zones(thesis)["mesh_period_rad"], 97)
+    r = tvms.mesh_stiffness(faults.case(thesis), theta)
+    F = thesis.line_of_action_load()
+    for pair in ("pair1", "pair2"):
+        np.testing.assert_allclose(r[f"{pair}_load"], F * r[f"{pair}_stiffness"] / r["stiffness"], rtol=1e-9, atol=1e-9 * F)
+    np.testing.assert_allclose(r["pair1_load"] + r["pair2_load"], F, rtol=1e-9)
+
+
+def test_round_off_share_separates_a_mesh_periodic_response():
+    """FM4/NA4 are shown only where the response has lines off the mesh harmonics."""
+    import numpy as np
+    from gearfault.document import content
+    f_m, n, dt = 960.0, 4096, 1.0 / (960.0 * 64)
+    t = np.arange(n) * dt
+    periodic = np.sin(2 * np.pi * f_m * t) + 0.3 * np.sin(4 * np.pi * f_m * t)
+    f, a = content.signals.spectrum(periodic, dt)
+    assert content._off_mesh_share(f, a, f_m) < content.ROUND_OFF
+    f, a = content.signals.spectrum(periodic + 1e-3 * np.sin(2 * np.pi * (f_m + 15.0) * t), dt)
+    assert content._off_mesh_share(f, a, f_m) > 1e-4
+
+
+def test_typeset_sets_ascii_stand_ins_and_keeps_units_on_the_line():
+    """build.typeset: subscripts, powers, ×10ⁿ and a no-break space before units in the text,
+    never in code, scripts or figures, nor in a key such as fault.crack_rule."""
+    from gearfault.document.build import typeset
+    out = typeset('<p>u_f and q_max, θ_f; b F^p; misses by 1.8e-13; 419.8 N, 3 N/m; fault.crack_rule</p>'
+                  '<code>model.fillet_uf u_f</code><script>{"x": 1e-3}</script><svg><text>h_q</text></svg>')
+    assert out.startswith("<p>u<sub>f</sub> and q<sub>max</sub>, θ<sub>f</sub>; b F<sup>p</sup>; misses by 1.8×10⁻¹³; "
+                          '419.8\u00a0N, 3\u00a0<span class="nw">N/m</span>; fault.crack_rule</p>')
+    assert out.endswith('<code>model.fillet_uf u_f</code><script>{"x": 1e-3}</script><svg><text>h_q</text></svg>')
+
+
+def test_equal_responses_are_found_for_the_note_under_table7():
+    from gearfault.document import content
+    row = lambda case, d, a: {"case": case, "max_displacement_m": {"computed": d}, "max_acceleration_m_s2": {"computed": a}}
+    rows = [row("healthy", 1e-7, 10.0), row("moderate + 2 mm", 2e-7, 20.0), row("severe + 2 mm", 2e-7 * (1 + 1e-12), 20.0),
+            row("slight + 2 mm", 2e-7, 21.0)]
+    assert content.equal_responses(rows) == [("moderate + 2 mm", "severe + 2 mm")]

@@ -42,3 +42,37 @@ def test_the_check_finds_a_legend_on_the_data():
     ax.annotate("struck", (0.5, 0.99), xytext=(0, 2), textcoords="offset points")
     assert any("struck" in w for w in figures.overlaps(fig))
     plt.close(fig)
+
+
+def test_the_check_finds_colliding_texts():
+    """The text-collision check is not blind: crowded tick labels and overprinted annotations
+    are found; the same axes with few ticks and apart annotations pass."""
+    fig, ax = plt.subplots(figsize=(2, 1.5))
+    ax.plot([0, 1], [0, 1])
+    ax.set_xticks(np.linspace(0, 1, 21), [f"{v:.4f}" for v in np.linspace(0, 1, 21)])
+    assert any("collides" in w for w in figures.overlaps(fig))
+    ax.set_xticks([0, 1], ["0", "1"])
+    assert figures.collisions(fig) == []
+    ax.annotate("$k_r$", (0.5, 0.5))
+    ax.annotate("$c_r$", (0.5, 0.5), xytext=(1, 1), textcoords="offset points")
+    assert figures.collisions(fig) == [("$k_r$", "$c_r$")]
+    plt.close(fig)
+
+
+def test_the_check_finds_clipped_markers_and_labels_in_another_panel():
+    """Markers cut by the frame (at the corners of tight limits) and tick labels that run into
+    the panel beside them are found; with room around the markers and no such labels, nothing."""
+    fig, axes = plt.subplots(1, 2, figsize=(3, 1.5), gridspec_kw={"wspace": 0.05})
+    axes[0].plot([0, 1], [0, 1], "o", ms=8, label="dots")
+    axes[0].set_xlim(0, 1)
+    axes[0].set_ylim(0, 1)
+    axes[1].plot([0, 1], [0, 1])
+    axes[1].set_yticks([0.0, 0.5, 1.0], ["0.00000", "0.50000", "1.00000"])
+    found = figures.overlaps(fig)
+    assert any("marker of 'dots' clipped" in w for w in found)
+    assert any("runs into the panel" in w for w in found)
+    axes[0].set_xlim(-0.2, 1.2)
+    axes[0].set_ylim(-0.2, 1.2)
+    axes[1].set_yticks([0.0, 0.5, 1.0], ["", "", ""])
+    assert figures.overlaps(fig) == []
+    plt.close(fig)

@@ -151,9 +151,16 @@ def test_no_page_is_less_than_half_used_except_before_a_major_section(report, pd
     than half used is the title page, the last page, or one before a major (h2) section."""
     if not shutil.which("pdftoppm"):
         pytest.skip("pdftoppm (poppler-utils) is needed to render the pages: apt-get install poppler-utils")
-    subprocess.run(["pdftoppm", "-r", "30", "-gray", str(report[0] / "report.pdf"), str(tmp_path / "f")], check=True)
+    assert underused_pages(report[0], pdf_text, tmp_path) == []
+
+
+def underused_pages(folder, pdf_text, tmp_path):
+    """(page, fill, start of the next page) of every page but the first and the last that is
+    less than half used (the last inked row of the text area over its height) and not followed
+    by a major (h2) section."""
+    subprocess.run(["pdftoppm", "-r", "30", "-gray", str(folder / "report.pdf"), str(tmp_path / "f")], check=True)
     from matplotlib.image import imread
-    html = (report[0] / "index.html").read_text()
+    html = (folder / "index.html").read_text()
     majors = [" ".join(re.sub(r"<[^>]+>", "", h).split()) for h in re.findall(r"<h2[^>]*>(.*?)</h2>", html)]
     pages = sorted(tmp_path.glob("f-*.pgm"))
     fill = []
@@ -164,6 +171,24 @@ def test_no_page_is_less_than_half_used_except_before_a_major_section(report, pd
         ink = np.where((im[top:bottom - 8] < 0.8).any(axis=1))[0]        # less the page number's line
         fill.append((ink[-1] + 1) / (bottom - 8 - top) if ink.size else 0.0)
     assert len(fill) == len(pdf_text)
-    for i, f in enumerate(fill[1:-1], start=1):
-        if f < 0.5:
-            assert any(pdf_text[i + 1].startswith(h) for h in majors), (i + 1, round(f, 2), pdf_text[i + 1][:60])
+    return [(i + 1, round(f, 2), pdf_text[i + 1][:60]) for i, f in enumerate(fill[1:-1], start=1)
+            if f < 0.5 and not any(pdf_text[i + 1].startswith(h) for h in majors)]
+
+
+#: ASCII stand-ins a typeset page never shows: a one-letter symbol with an underscore subscript
+#: ('u_f', 'q_max'; not a key such as fault.crack_rule), a number in C notation ('5.832e-15',
+#: '2.068e+11'), 'um' for µm, 'x10' for ×10, a negative zero, a caret power ('F^p').
+ASCII_STAND_INS = re.compile(r"(?<![\w.])[A-Za-zα-ωΑ-Ω]_[A-Za-z0-9]{1,5}(?![\w(])|(?<![\w.])\d+(?:\.\d+)?e[+-]?\d+\b"
+                             r"|\d um\b|\bx10|(?<![\w.−-])-0(?![\w.])|\w\^\w")
+
+
+def ascii_stand_ins(pages):
+    """(page, stand-in) of every ASCII stand-in in the text of PDF pages."""
+    return [(i + 1, m.group(0)) for i, page in enumerate(pages) for m in ASCII_STAND_INS.finditer(page)]
+
+
+def test_the_pdf_text_has_no_ascii_stand_ins(pdf_text):
+    assert ascii_stand_ins(["u_f, q_max, 5.832e-15, 0.06 um, x10, -0 θ_f b F^p"]) == [
+        (1, "u_f"), (1, "q_max"), (1, "5.832e-15"), (1, "6 um"), (1, "x10"), (1, "-0"), (1, "θ_f"), (1, "F^p")]    # the check is not blind
+    assert ascii_stand_ins(["model.fillet_uf; fault.crack_rule; 1.8×10⁻¹³; -0.5; 0.06 µm"]) == []
+    assert ascii_stand_ins(pdf_text) == []

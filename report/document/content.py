@@ -134,6 +134,9 @@ def _healthy_part(st, progress):
         "healthy_columns": {**cols, "spread": [spread(p["tvms_N_per_m"], {"references": p["fem_references"]}) for p in points]},
         "tvms_svg": figures.tvms_figure(theta, curve, z, marks, fem_marks, fem_refs, refs),
         "components_svg": figures.components_figure(theta[one], {k: v[one] for k, v in curve.items()}),
+        "sharing_svg": figures.load_sharing_figure(theta, curve, z, st.line_of_action_load()),
+        "ste_um": (float(st.line_of_action_load() / curve["stiffness"].max() * 1e6),
+                   float(st.line_of_action_load() / curve["stiffness"].min() * 1e6)),
         "profile_svg": figures.profile_figure(fem_check["profile"]) if fem_check else None,
     }
 
@@ -151,6 +154,14 @@ def equal_levels(rows, tolerance=1e-6):
     """Pairs of pitting levels whose minimum TVMS agrees within a relative tolerance."""
     k = [(r["pitting"], r["min_tvms_N_per_m"]["computed"]) for r in rows]
     return [(a, b) for i, (a, x) in enumerate(k) for b, y in k[i + 1:] if abs(x - y) <= tolerance * abs(y)]
+
+
+def equal_responses(rows, tolerance=1e-9):
+    """Pairs of dynamics cases (labels) whose displacement and acceleration maxima agree within a
+    relative tolerance: the same response."""
+    key = lambda r: (r["max_displacement_m"]["computed"], r["max_acceleration_m_s2"]["computed"])
+    close = lambda x, y: all(abs(a - b) <= tolerance * abs(b) for a, b in zip(x, y))
+    return [(a["case"], b["case"]) for i, a in enumerate(rows) for b in rows[i + 1:] if close(key(a), key(b))]
 
 
 def _fault_part(st, style, progress):
@@ -198,6 +209,26 @@ def _fault_part(st, style, progress):
 
 #: Speeds of the report's stability chart (the command's default grid, coarser).
 CHART_SPEEDS = 24
+#: The band-limited acceleration beside the exact one: an accelerometer with a 5 kHz band, one of
+#: the candidate explanations of Table 7c (dynamics_tables.CANDIDATES).
+SENSOR = {"measurement.sensor": "accelerometer", "measurement.bandwidth_Hz": 5000.0}
+
+
+def band_limited(st, runs):
+    """{case key: (dt, acceleration)} of every run through the SENSOR chain (engine.signals.measure,
+    in the periodic steady state of the record), or None when the study's own signals are not the
+    exact ideal ones or the sensor is not resolved at the simulation's rate."""
+    if not signals.ideal_chain(st) or st["dynamics.acceleration"] != "exact":
+        return None
+    sensed = st.with_values(SENSOR)
+    timing = next(iter(runs.values())).timing
+    try:
+        signals.check_chain(sensed, timing)
+    except ValueError:
+        return None
+    period = dynamics.revolution_steps(timing)
+    return {key: signals.measure(r.signals["acceleration"][1], r.signals["acceleration"][0], sensed, period, 1)
+            for key, r in runs.items()}
 
 
 def _dynamics_part(st, style, progress):
@@ -209,18 +240,25 @@ def _dynamics_part(st, style, progress):
     nyquist = min(0.5 / r.signals["acceleration"][0] for r in runs.values())
     f_max = min(3.5 * f_m, nyquist)
 
+    sensed = band_limited(st, runs)
+
     def case(mm, level):
         r = runs[(mm, level)]
         out = {"crack_mm": mm, "pitting": level, "case": ladder.case_label(mm, level), "spectrum": {}}
         for sig, (dt, x) in r.signals.items():
             out[sig] = (np.arange(x.size) * dt, x)
             out["spectrum"][sig] = signals.spectrum(x, dt)
+        if sensed:
+            dt, y = sensed[(mm, level)]
+            out["sensed"] = (np.arange(y.size) * dt, y)
         return out
     cracks, levels = ladder.crack_lengths_mm(st), ladder.pitting_levels(st)
     by_crack = [case(0.0, "none")] + [case(mm, levels[0]) for mm in cracks] if levels else []
     by_level = [case(0.0, "none")] + [case(cracks[-1], lv) for lv in levels] if levels else []
     worst = [case(0.0, "none")] + [case(cracks[-1], lv) for lv in levels]
     every = [case(mm, level) for mm, level in runs]
+    for c in every:       # FM4 and NA4 of a response with no line off the mesh harmonics are kurtoses of round-off
+        c["round_off"] = {sig: _off_mesh_share(*c["spectrum"][sig], f_m) < ROUND_OFF for sig in c["spectrum"]}
     rows = dyn["rows"]
     faulty = rows[1:]
     cols = {}
@@ -236,7 +274,11 @@ def _dynamics_part(st, style, progress):
     chart = stability.chart(st, np.linspace(speeds[0], speeds[-1], CHART_SPEEDS),
                             sorted({0.0, 0.01, 0.05, st["dynamics.mesh_damping_ratio"]}))
     return {
-        "dyn": dyn, "timing": timing, "dyn_columns": cols, "f_max": f_max,
+        "dyn": dyn, "timing": timing, "dyn_columns": cols, "f_max": f_max, "equal_responses": equal_responses(rows),
+        "round_off": {c["case"]: c["round_off"] for c in every},
+        "sensor": {"bandwidth_Hz": SENSOR["measurement.bandwidth_Hz"],
+                   "max_m_s2": {c["case"]: float(np.max(np.abs(c["sensed"][1] - c["sensed"][1].mean()))) for c in every}}
+        if sensed else None,
         "steady": runs[(0.0, "none")].summary["steady_state"], "chart": chart,
         "stability_svg": figures.stability_figure(chart),
         "candidates": dynamics_tables.explanations(st),
@@ -248,8 +290,24 @@ def _dynamics_part(st, style, progress):
         "spectra_crack_svg": figures.spectra_figure(by_crack, style, f_m, f_r, f_max) if by_crack else None,
         "spectra_level_svg": figures.spectra_figure(by_level, style, f_m, f_r, f_max) if by_level else None,
         "sideband_svg": figures.sideband_figure(worst, style, f_m, f_r, dyn["probe_Hz"]),
+        "zoom_svg": figures.passage_zoom_figure(worst, style, 1.0 / f_m,
+                                                sensed_title=f"acceleration, {SENSOR['measurement.bandwidth_Hz'] / 1e3:g} kHz "
+                                                             "sensor (m/s²)"),
         "indicators_svg": figures.indicators_figure(rows, style, INDICATOR_NAMES),
     }
+
+
+#: Share of a spectrum's RMS off the mesh harmonics below which that part is numerical round-off.
+ROUND_OFF = 1e-8
+
+
+def _off_mesh_share(f, a, f_mesh):
+    """RMS of the spectral lines off the mesh harmonics over the RMS of all lines (f > 0): 0 for
+    a response that repeats every mesh period."""
+    k = f / f_mesh
+    off = (f > 0) & (np.abs(k - np.round(k)) > 1e-6)
+    total = np.sum(a[f > 0] ** 2)
+    return float(np.sqrt(np.sum(a[off] ** 2) / total)) if total > 0 else 0.0
 
 
 def _members(st):
@@ -394,8 +452,9 @@ def explanations(healthy, dyn):
 def own_results(healthy, fault, dyn):
     """The verdict of a study without references: sentences on its own results."""
     s, z = healthy["summary"], healthy["zones"]
-    out = [f"The healthy pair's mesh stiffness varies between {s['min_N_per_m'] / 1e8:.3f} and "
-           f"{s['max_N_per_m'] / 1e8:.3f}×10⁸ N/m (mean {s['mean_N_per_m'] / 1e8:.3f}×10⁸ N/m) at a contact ratio "
+    low = fault["tables"]["crack"]["healthy"]["min_tvms_N_per_m"]["computed"]      # the passage's, as Tables 3-4 give it
+    out = [f"The healthy pair's mesh stiffness varies between {low / 1e8:.4f} and "          # the digits of the tables
+           f"{s['max_N_per_m'] / 1e8:.4f}×10⁸ N/m (mean {s['mean_N_per_m'] / 1e8:.4f}×10⁸ N/m) at a contact ratio "
            f"of {z['contact_ratio']:.3f}."]
     t = fault["tables"]
     for name, what in (("crack", "crack"), ("pitting", "pitting level")):
@@ -408,9 +467,47 @@ def own_results(healthy, fault, dyn):
     if len(rows) > 1:
         h = rows[0]["max_displacement_m"]["computed"]
         w = max(rows[1:], key=lambda r: r["max_displacement_m"]["computed"])
-        out.append(f"The largest vibration displacement, {w['max_displacement_m']['computed'] * 1e6:.3f} µm ({w['case']}), "
+        out.append(f"The largest vibration displacement, {w['max_displacement_m']['computed'] * 1e6:.4f} µm ({w['case']}), "
                    f"is {100 * (w['max_displacement_m']['computed'] / h - 1):+.0f} % against the healthy pair's "
-                   f"{h * 1e6:.3f} µm.")
+                   f"{h * 1e6:.4f} µm.")
+    return out
+
+
+def conclusions(verdicts, own, fault, dyn):
+    """The conclusions, generated from the verdict (if the study has references) and the study's
+    own results: what reproduces and what does not, what the faults do to the stiffness and the
+    vibration, which indicators respond, equal levels, and the stability of the operating point."""
+    out = []
+    if verdicts:
+        groups = {}
+        for v in verdicts:
+            groups.setdefault((v["document"], v["verdict"]), []).append(v)
+        said = []
+        for (document, verdict), vs in groups.items():
+            numbers = [str(v["table"]) for v in vs if v["table"] is not None]
+            tables = (f"Table{'s' if len(numbers) > 1 else ''} " + (", ".join(numbers[:-1]) + " and " if len(numbers) > 1
+                                                                   else "") + numbers[-1]) if numbers else ""
+            said.append(f"{document}{', ' + tables if tables else ''}: {verdict}")
+        out.append("Against the reference values (the verdict): " + "; ".join(said) + ".")
+    out += own
+    for a, b in fault["equal_levels"]:
+        out.append(f"{a.capitalize()} and {b} pitting give the same minimum stiffness: the pits the {b} level adds lie "
+                   "where they do not change it.")
+    rows = dyn["dyn"]["rows"]
+    if len(rows) > 1:
+        h = rows[0]["indicators"]
+        worst = max(rows[1:], key=lambda r: r["max_displacement_m"]["computed"])
+        w = worst["indicators"]
+        said = [f"{name} {100 * (w[f'{key}_acceleration'] / h[f'{key}_acceleration'] - 1):+.0f} %"
+                for key, name in (("rms", "RMS"), ("crest_factor", "crest factor"), ("kurtosis", "kurtosis"))
+                if h[f"{key}_acceleration"]]
+        line = f"Against the healthy pair, the acceleration of {worst['case']} changes by: {', '.join(said)}"
+        if not dyn["round_off"][worst["case"]]["acceleration"]:
+            line += f"; its FM4 is {w['fm4_acceleration']:.2f} and its NA4 {w['na4_acceleration']:.2f} (3 for Gaussian noise)"
+        out.append(line + ".")
+    steady = dyn["steady"]
+    out.append(f"The healthy operating point is {'stable' if steady['stable'] else 'unstable'}: the largest Floquet "
+               f"multiplier of its orbit is {steady['largest_floquet_multiplier']:.6f} per period.")
     return out
 
 
@@ -430,6 +527,8 @@ def context(st, progress=print):
     notes = [n for n in st.notes if "citation" not in n]
     citations = [n["citation"] for n in st.notes if "citation" in n]
     compared = _compared(fault, healthy, dyn["dyn"]) if st.references else []
+    verdicts = differences.verdicts(compared, notes, explanations(healthy, dyn)) if st.references else None
+    own = own_results(healthy, fault, dyn)
     return {
         "study": st, "options": tvms.model_options(st), "foundation": foundation(st, healthy["points"]), "listing": None,
         "fem_hint": finite_elements.INSTALL_HINT, **healthy, **fault, **dyn,
@@ -437,9 +536,9 @@ def context(st, progress=print):
         "table1": table1(st), "table6": table6(st, dyn["timing"]), "formulas": formulas.appendix(),
         "symbols": formulas.symbols(), "notes": notes,
         "differences": differences.summary(compared) if st.references else None,
-        "verdicts": differences.verdicts(compared, notes, explanations(healthy, dyn)) if st.references else None,
-        "thresholds": differences.THRESHOLDS, "own_results": own_results(healthy, fault, dyn),
-        "bibliography": bibliography.reference_list(st, citations, ["ISO 6336-1"] + [n["source"] for n in notes]), "marks": marks,
+        "verdicts": verdicts, "thresholds": differences.THRESHOLDS, "own_results": own,
+        "conclusions": conclusions(verdicts, own, fault, dyn),
+        "bibliography": bibliography.reference_list(st, citations, ["ISO 6336-1", "Stewart 1977", "Zakrajsek 1993"] + [n["source"] for n in notes]), "marks": marks,
         "interactive": _interactive(fault, dyn, style),
         "built": {"date": datetime.date.today().isoformat(), "version": version, "source_hash": generated.SOURCE_HASH},
     }
