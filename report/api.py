@@ -484,7 +484,7 @@ def response_figure(result, path):
         raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
 
 
-def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=10):
+def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=6):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -493,7 +493,8 @@ def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=1
     skewness, kurtosis, FM0, FM4, NA4, M6A, M8A, energy ratio, sideband index and sideband level
     factor; ``signals``: its average, regular, residual and difference signals (Q samples per
     revolution). With ``snr_dB`` (the record's SNR), ``inference``: the posterior over the fault
-    hypotheses of analysis.inference (a library of ``draws`` simulated records per hypothesis)."""
+    hypotheses and their severity posteriors of analysis.inference (a library of ``draws`` simulated
+    records per severity node, cached)."""
     from gearfault.engine import condition, recording
     low, high = KEYS["dynamics.input_speed_Hz"].low, KEYS["dynamics.input_speed_Hz"].high
     for name, value, lo, hi in (("--rate-Hz", rate_Hz, 1.0, 1e9), ("--speed-Hz", speed_Hz, low, high)):

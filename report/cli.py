@@ -9,6 +9,7 @@
     gearfault report [--study ...] [--set ...] [--out DIR] [--format html,pdf] [--no-cache]
     gearfault sweep SPEC.toml --out DIR [--workers N | --scheduler ADDRESS]; gearfault sweep --summary DIR
     gearfault diagnose --signal FILE --rate-Hz R --speed-Hz S [--study ...] [--column NAME] [--snr-dB DB] [--json]
+    gearfault diagnose --validate [--study ...] [--records N] [--snr-dB DB] [--json]
     gearfault keys [--json | --markdown]                  the study keys: unit, allowed, default, meaning
     gearfault init [PATH] [--from STUDY]                  a commented starter study
     gearfault --version
@@ -135,13 +136,16 @@ def _parser():
                                                                    "path, e.g. thesis; not its reference values)")
     g = sub.add_parser("diagnose", help="condition indicators of a vibration record (synchronous average per member)")
     _common(g)
-    g.add_argument("--signal", required=True, metavar="FILE", help="record: .csv, .txt, .npz, .mat, .wav or .parquet")
-    g.add_argument("--rate-Hz", dest="rate_hz", type=float, required=True, metavar="R", help="sampling rate (Hz)")
-    g.add_argument("--speed-Hz", dest="speed_hz", type=float, required=True, metavar="S",
+    g.add_argument("--signal", metavar="FILE", help="record: .csv, .txt, .npz, .mat, .wav or .parquet")
+    g.add_argument("--rate-Hz", dest="rate_hz", type=float, metavar="R", help="sampling rate (Hz)")
+    g.add_argument("--speed-Hz", dest="speed_hz", type=float, metavar="S",
                    help="rotation frequency of the driving member (Hz), constant")
     g.add_argument("--column", metavar="NAME", help="the channel of a file with several (name or index)")
     g.add_argument("--snr-dB", dest="snr_db", type=float, metavar="DB",
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
+    g.add_argument("--validate", action="store_true", help="no record: validate the inference on held-out simulated "
+                                                           "records of the study (--records, --snr-dB, default 20)")
+    g.add_argument("--records", type=int, default=30, metavar="N", help="--validate: held-out records (default 30)")
     g.add_argument("--json", action="store_true", help="print one JSON object")
     k = sub.add_parser("keys", help="the study keys: unit, allowed range, default and meaning")
     k.add_argument("--json", action="store_true", help="print one JSON object")
@@ -489,6 +493,12 @@ def _stability(args, st):
 
 def _diagnose(args, st):
     from gearfault import api
+    if args.validate:
+        _validate(args, st)
+        return
+    for flag, value in (("--signal", args.signal), ("--rate-Hz", args.rate_hz), ("--speed-Hz", args.speed_hz)):
+        if value is None:
+            raise StudyError(f"{flag}: required (or --validate, without a record)")
     r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db)
     r.pop("signals")
     if args.json:
@@ -505,7 +515,37 @@ def _diagnose(args, st):
         print(f"inference: {inf['method']}; {inf['draws']} simulated records per hypothesis, noise {inf['snr_dB']:g} dB, "
               f"first {inf['window_s']:.4g} s")
         for name, p in sorted(inf["posterior"].items(), key=lambda kv: -kv[1]):
-            print(f"  {name:<22}{p:10.4f}")
+            sev = inf["hypotheses"][name]["severity"]
+            shown = (f"   {sev['label']}: {sev['estimate']:.3g} {sev['unit']}, 90 % interval "
+                     f"[{sev['interval90'][0]:.3g}, {sev['interval90'][1]:.3g}]") if sev else ""
+            print(f"  {name:<22}{p:10.4f}{shown}")
+        print("  drivers (z against the healthy model): " + ", ".join(
+            f"{d['feature']} ({d['member']}) {d['z']:+.1f}" for d in inf["drivers"][:4]))
+        for note in inf["notes"]:
+            print(f"  note: {note}")
+
+
+def _validate(args, st):
+    from gearfault.analysis import inference
+    snr = 20.0 if args.snr_db is None else args.snr_db
+    v = inference.validate(st, records=args.records, snr=snr, rate_Hz=args.rate_hz or 50000.0,
+                           progress=lambda m: print(m, file=sys.stderr, flush=True))
+    if args.json:
+        _print_json({"study": st.label, **v})
+        return
+    print(f"study: {st.label}   {v['records']} held-out records at {v['snr_dB']:g} dB (bin {v['snr_bin_dB']}), "
+          f"library {v['library']['draws']} records ({'cached' if v['library']['cached'] else 'built'})")
+    print(f"fault type accuracy {v['accuracy']:.3f}; 90 % interval coverage {v['coverage90']:.3f}")
+    width = max(len(n) for n in v["labels"]) + 2
+    print(f"{'truth / most probable':<{width}}" + "".join(f"{n:>{width}}" for n in v["labels"]))
+    for name, row in zip(v["labels"], v["confusion"]):
+        if any(row):
+            print(f"{name:<{width}}" + "".join(f"{c:>{width}}" for c in row))
+    for kind, e in v["severity_mae"].items():
+        print(f"severity MAE ({kind}): {e['value']:.3g} {e['unit']} = {e['percent_of_max']:.3g} % of {e['max_label']}")
+    for m in v["mismatch"]:
+        print(f"mismatch {m['option']}: {m['most_probable']} (p(truth) {m['probability_truth']:.3f}), "
+              f"estimate {m['estimate']:.3g}, covered {m['covered']}")
 
 
 def _format_warning(message, category, filename, lineno, file=None, line=None):

@@ -1,36 +1,41 @@
-"""A first inference of the fault from a record's condition indicators: a small library of
-simulated records per hypothesis (healthy; a crack of the study's faulty member at 10, 30, 50,
-70 % of fault.crack_max; the pitting presets) with nuisance draws, and the posterior over the
-hypotheses from a Gaussian synthetic likelihood (Wood 2010, "Statistical inference for noisy
-nonlinear ecological systems", Nature 466: the features of each hypothesis' simulations taken as
-Gaussian, with their sample mean and covariance).
+"""Inference of the fault and its severity from a record's condition indicators, on the study's
+severity library (analysis.diagnosis_library), and its validation on held-out records.
 
-* Nuisance draws (per simulated record): driving speed x U(0.99, 1.01) (each record analysed at
-  its own speed: the speed is measured, the operating point is not controlled), driving torque x
-  U(0.9, 1.1), white noise at the record's SNR (stated by the user: a record shorter than the
-  pair's hunting period cannot separate the members' unaveraged parts from noise), its own seed; the
-  measurement chain resamples to the record's rate.
-* Features: log FM4, log NA4 and log energy ratio of both members' synchronous averages, from the
-  first ``window_s`` of the record (the library's records have that length, so the averages are of
-  as many revolutions).
-* Covariance: the sample covariance shrunk halfway to its diagonal (a fixed shrinkage, as in
-  Ledoit & Wolf 2004, "A well-conditioned estimator for large-dimensional covariance matrices",
-  J. Multivar. Anal. 88: the few draws per hypothesis do not determine a full covariance).
-  Prior: uniform over the hypotheses.
+Method: Bayesian synthetic likelihood (Price, Drovandi, Lee & Nott 2018, "Bayesian synthetic
+likelihood", J. Comput. Graph. Stat. 27; after Wood 2010, "Statistical inference for noisy
+nonlinear ecological systems", Nature 466), its Gaussian replaced by the posterior predictive of
+a Gaussian of unknown mean and covariance, so that a few draws per node are not over-confident:
+
+* At node k of a hypothesis (D draws, features F, mean m_k, sample covariance S_k), the covariance
+  has a normal-inverse-Wishart prior centred on the library's pooled within-node covariance S_0
+  (nu_0 = 2p degrees of freedom: p - 1 pseudo-draws); the predictive of a new record's features is
+  the Student t with nu = p + D + 1 degrees of freedom, location m_k and scale
+  Lambda_k (D + 1) / (D nu), Lambda_k = (p - 1) S_0 + (D - 1) S_k (Murphy 2007, "Conjugate
+  Bayesian analysis of the Gaussian distribution", eq. 258; Gelman et al. 2013, Bayesian Data
+  Analysis, 3rd ed., sec. 3.6).
+* Surrogate in severity: location and scale interpolated linearly between the nodes onto
+  GRID_POINTS severities (a convex mix of positive-definite scales stays one); uniform prior over
+  the nodes' span; the posterior density on that grid, its MAP estimate and equal-tailed 90 %
+  interval; pitting: its three levels are the grid.
+* Hypotheses: uniform prior; evidence = the likelihood averaged over the severity prior;
+  hypotheses whose evidence is within INDISTINCT of the most probable one's are listed as
+  indistinguishable (a Bayes factor below 3, "not worth more than a bare mention": Kass &
+  Raftery 1995, "Bayes factors", J. Am. Stat. Assoc. 90).
+* Drivers: each feature's z-score against the healthy node's location and scale.
 """
 import math
 
 import numpy as np
 
-from gearfault.engine import condition, dynamics, signals
+from gearfault.analysis import diagnosis_library as lib_mod
+from gearfault.engine import condition
 from gearfault.engine.keys import StudyError
 
-HYPOTHESES = (("healthy", {}),
-              *((f"crack {p} %", {"fault.crack_percent": float(p), "fault.crack_mm": 0.0}) for p in (10, 30, 50, 70)),
-              *((f"pitting {lvl}", {"fault.pitting": lvl}) for lvl in ("slight", "moderate", "severe")))
-FEATURES = ("fm4", "na4", "energy_ratio")
-SPEED_TOLERANCE, LOAD_TOLERANCE = 0.01, 0.10
-SHRINKAGE = 0.5
+GRID_POINTS = 141
+INDISTINCT = 3.0
+#: the options a validation's mismatch study sets on its records (the library assumes the study's)
+MISMATCH = (("model.contact_extent", "extended"), ("model.root", "trochoid"), ("dynamics.friction", "constant"),
+            ("dynamics.contact", "backlash"))
 
 
 def snr_dB(x, rate_Hz, speed_Hz):
@@ -47,88 +52,273 @@ def snr_dB(x, rate_Hz, speed_Hz):
     return 10 * math.log10(power / noise) if noise > 0 and power > 0 else math.inf
 
 
-def members(study, speed_Hz):
-    """{member: (shaft Hz, teeth)} with the driving member at speed_Hz."""
-    teeth = {"pinion": study["pinion.teeth"], "gear": study["gear.teeth"]}
-    z = teeth[study["pair.driving"]]
-    return {m: (speed_Hz * z / t, t) for m, t in teeth.items()}
-
-
-def features(x, rate_Hz, study, speed_Hz):
-    """The feature vector (module doc) of a record."""
+def predictive(lib):
+    """Per hypothesis [(location (K, p), scale (K, p, p), dof (K,))]: the Student-t predictive
+    of each node (module doc)."""
+    feats = lib["features"]
+    p = feats[0].shape[2]
+    dof_total = sum(f.shape[0] * (f.shape[1] - 1) for f in feats)
+    S0 = sum(np.einsum("kdi,kdj->ij", f - f.mean(axis=1, keepdims=True), f - f.mean(axis=1, keepdims=True))
+             for f in feats) / dof_total
     out = []
-    for shaft, teeth in members(study, speed_Hz).values():
-        m, _ = condition.analyse(x, rate_Hz, shaft, teeth)
-        out += [math.log(max(m[name], 1e-300)) for name in FEATURES]
-    return np.array(out)
-
-
-def simulated_record(study, rate_Hz, window_s, snr, seed):
-    """(acceleration samples, speed) of one nuisance draw of the study."""
-    rng = np.random.default_rng(seed)
-    speed = study["dynamics.input_speed_Hz"] * rng.uniform(1 - SPEED_TOLERANCE, 1 + SPEED_TOLERANCE)
-    st = study.with_values({"dynamics.input_speed_Hz": speed,
-                            "load.driving_torque_Nm": study["load.driving_torque_Nm"] * rng.uniform(1 - LOAD_TOLERANCE,
-                                                                                                   1 + LOAD_TOLERANCE),
-                            "measurement.sample_rate_Hz": float(rate_Hz),
-                            "measurement.noise": "white" if math.isfinite(snr) else "none",
-                            "measurement.snr_dB": float(min(snr, 200.0)), "measurement.seed": int(seed)})
-    t = dynamics.timing(st)
-    revolutions = max(1, math.ceil(window_s / t["fault_revolution_s"]))
-    response = dynamics.simulate(st, revolutions * t["fault_revolution_s"])
-    dt, y = signals.sampled(response, st)["acceleration"]
-    return y, speed, 1.0 / dt
-
-
-def library(study, rate_Hz, window_s, snr, draws=10, seed=0):
-    """{hypothesis: (draws, features) array} of the simulated nuisance draws."""
-    out = {}
-    for h, (name, values) in enumerate(HYPOTHESES):
-        st = study.with_values(values) if values else study
-        rows = []
-        for d in range(draws):
-            y, speed, rate = simulated_record(st, rate_Hz, window_s, snr, seed * 100_003 + h * 1000 + d)
-            rows.append(features(first(y, rate, window_s), rate, st, speed))
-        out[name] = np.array(rows)
+    for f in feats:
+        D = f.shape[1]
+        m = f.mean(axis=1)
+        r = f - m[:, None, :]
+        Lam = (p - 1) * S0 + np.einsum("kdi,kdj->kij", r, r)
+        nu = p + D + 1
+        out.append((m, Lam * (D + 1) / (D * nu) + 1e-12 * np.eye(p), np.full(len(m), float(nu))))
     return out
 
 
-def first(x, rate_Hz, window_s):
-    """The samples of x within its first window_s (one more than window_s rate_Hz rounded up, so
-    that a window of whole revolutions holds them all)."""
-    return x[:min(x.size, math.ceil(window_s * rate_Hz) + 1)]
+def log_t(y, loc, scale, nu):
+    """log of the multivariate Student t density t_nu(y; loc, scale), vectorised over the leading axis."""
+    p = y.size
+    L = np.linalg.cholesky(scale)
+    z = np.linalg.solve(L, (y - loc)[..., None])[..., 0]
+    maha = np.sum(z * z, axis=-1)
+    logdet = 2 * np.sum(np.log(np.diagonal(L, axis1=-2, axis2=-1)), axis=-1)
+    from scipy.special import gammaln
+    return (gammaln((nu + p) / 2) - gammaln(nu / 2) - p / 2 * np.log(nu * math.pi) - logdet / 2
+            - (nu + p) / 2 * np.log1p(maha / nu))
 
 
-def log_likelihood(y, draws):
-    """log N(y; mean, shrunk covariance) of the draws (module doc)."""
-    mu = draws.mean(axis=0)
-    S = np.cov(draws, rowvar=False)
-    S = (1 - SHRINKAGE) * S + SHRINKAGE * np.diag(np.diag(S)) + 1e-9 * np.eye(S.shape[0])
-    r = y - mu
-    _, logdet = np.linalg.slogdet(S)
-    return float(-0.5 * (r @ np.linalg.solve(S, r) + logdet + r.size * math.log(2 * math.pi)))
+def surrogate(nodes, loc, scale, nu, kind):
+    """(grid, location, scale, dof) on the severity grid: the nodes themselves (healthy, pitting)
+    or GRID_POINTS severities over their span, linearly interpolated (module doc)."""
+    nodes = np.asarray(nodes, dtype=float)
+    if kind != "crack":
+        return nodes, loc, scale, nu
+    grid = np.linspace(nodes[0], nodes[-1], GRID_POINTS)
+    j = np.clip(np.searchsorted(nodes, grid, side="right") - 1, 0, len(nodes) - 2)
+    w = (grid - nodes[j]) / (nodes[j + 1] - nodes[j])
+    mix = lambda a: (1 - w).reshape(-1, *[1] * (a.ndim - 1)) * a[j] + w.reshape(-1, *[1] * (a.ndim - 1)) * a[j + 1]
+    return grid, mix(loc), mix(scale), mix(nu)
 
 
-def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=10, seed=0):
-    """{"posterior": {hypothesis: probability}, "most_probable", "probability_healthy", "snr_dB"
-    (``snr``, the record's SNR in dB, stated: the library's noise), "snr_driving_dB" (``snr_dB``
-    of the record: a lower bound, the other member's unaveraged part counted as noise),
-    "window_s", "draws", "method"} of a record at rate_Hz, driving speed speed_Hz."""
-    slow = min(f for f, _ in members(study, speed_Hz).values())
+def interval(grid, density, mass=0.9):
+    """Equal-tailed interval of a density on a grid: the first grid values where the cumulative
+    reaches (1 - mass)/2 and (1 + mass)/2."""
+    c = np.cumsum(density)
+    lo = grid[min(np.searchsorted(c, (1 - mass) / 2), grid.size - 1)]
+    hi = grid[min(np.searchsorted(c, (1 + mass) / 2), grid.size - 1)]
+    return [float(lo), float(hi)]
+
+
+SEVERITY_LABELS = {"crack": ("crack length", "mm"), "pitting": ("pitting level (1 slight, 2 moderate, 3 severe)", "level")}
+
+
+def posterior(lib, y, pred=None):
+    """The hypotheses' probabilities and severity posteriors of feature vector y on the library
+    (module doc): ({name: entry as in ``infer``}, {name: log evidence})."""
+    pred = pred or predictive(lib)
+    out, log_ev = {}, {}
+    for h, name in enumerate(lib["names"]):
+        kind, member, key = lib["kinds"][h], lib["members"][h], lib["keys"][h]
+        grid, loc, scale, nu = surrogate(lib["nodes"][h], *pred[h], kind)
+        logL = np.array([log_t(y, loc[i], scale[i], nu[i]) for i in range(grid.size)])
+        top = logL.max()
+        w = np.exp(logL - top)
+        log_ev[name] = float(top + math.log(w.mean()))
+        entry = {"kind": kind, "member": member, "severity": None, "best_match": {}}
+        if kind != "healthy":
+            density = w / w.sum()
+            i = int(np.argmax(density))
+            label, unit = SEVERITY_LABELS[kind]
+            estimate = float(grid[i])
+            entry["severity"] = {"key": key, "label": label, "unit": unit, "grid": grid.tolist(),
+                                 "density": density.tolist(), "estimate": estimate,
+                                 "interval90": interval(grid, density)}
+            value = lib_mod.PITTING_LEVELS[int(round(estimate)) - 1] if kind == "pitting" else round(estimate, 4)
+            entry["best_match"] = {"fault.gear": member, key: value}
+        out[name] = entry
+    top = max(log_ev.values())
+    total = sum(math.exp(v - top) for v in log_ev.values())
+    for name, v in log_ev.items():
+        out[name]["probability"] = math.exp(v - top) / total
+    return out, log_ev
+
+
+def drivers(lib, y, pred):
+    """[{"feature", "member", "observed", "healthy_mean", "healthy_sd", "z"}] by |z|, largest first
+    (log features; the healthy node's predictive location and scale)."""
+    h = lib["kinds"].index("healthy")
+    loc, scale = pred[h][0][0], pred[h][1][0]
+    sd = np.sqrt(np.diag(scale))
+    rows = []
+    for i, name in enumerate(lib_mod.feature_names()):
+        feature, member = name.split(" (")
+        rows.append({"feature": f"log {feature}", "member": member.rstrip(")"), "observed": float(y[i]),
+                     "healthy_mean": float(loc[i]), "healthy_sd": float(sd[i]), "z": float((y[i] - loc[i]) / sd[i])})
+    return sorted(rows, key=lambda r: -abs(r["z"]))
+
+
+def indistinguishable(log_ev):
+    """Pairs of hypotheses both within INDISTINCT (in evidence) of the most probable."""
+    top = max(log_ev.values())
+    near = [n for n, v in sorted(log_ev.items(), key=lambda kv: -kv[1]) if v >= top - math.log(INDISTINCT)]
+    return [[a, b] for i, a in enumerate(near) for b in near[i + 1:]]
+
+
+NOTES = ("The tooth is not identified: the indicators are phase-free (a once-per-revolution tacho would let the angle of "
+         "the residual's peak locate it; not implemented).",
+         "Compound crack-pitting faults and the crack start are not in the library: a compound fault is explained by its "
+         "dominant part.",
+         "Pitting levels are the presets (slight 4, moderate 7, severe 14 pits): the pitting posterior is over those "
+         "three levels.")
+
+
+def window_of(study, x, rate_Hz, speed_Hz, window_s=None):
+    """The analysed window (s): window_s or two revolutions of the slower member, at most the record;
+    StudyError below one revolution of the slower member."""
+    slow = min(f for f, _ in lib_mod.members(study, speed_Hz).values())
     window = min(x.size / rate_Hz, window_s or 2.0 / slow)
     if window * slow < 1:
         raise StudyError(f"window_s = {window:g}: shorter than one revolution of the slower member ({1 / slow:.4g} s)")
-    part = first(x, rate_Hz, window)
+    return window
+
+
+def _check_snr(snr):
     if isinstance(snr, bool) or not isinstance(snr, (int, float)) or not -20 <= snr <= 200:
         raise StudyError(f"--snr-dB = {snr!r}: must be a number in [-20, 200] dB", value=snr)
-    y = features(part, rate_Hz, study, speed_Hz)
+
+
+def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=6, seed=0, tacho=None, selected=None, progress=None,
+          cache=True, crack_nodes=lib_mod.CRACK_NODES):
+    """The fault hypotheses' probabilities, severity posteriors and drivers of a record at
+    rate_Hz, driving speed speed_Hz, stated SNR ``snr`` dB (module doc; the returned dict is the
+    diagnosis interface: "most_probable", "probability_healthy", "hypotheses", "drivers",
+    "indistinguishable", "notes", "snr_dB", "window_s", "method", "library"; "posterior":
+    {name: probability}; "snr_driving_dB": ``snr_dB`` of the record about the driving member, a
+    lower bound). ``tacho`` is accepted for the signal-input path and not used here (notes)."""
+    _check_snr(snr)
+    x = np.asarray(x, dtype=float).ravel()
+    window = window_of(study, x, rate_Hz, speed_Hz, window_s)
+    part = lib_mod.first(x, rate_Hz, window)
+    y = lib_mod.features(part, rate_Hz, study, speed_Hz)
     base = study.with_values({"dynamics.input_speed_Hz": float(speed_Hz)})
-    lib = library(base, rate_Hz, window, snr, draws, seed)
-    logL = {name: log_likelihood(y, rows) for name, rows in lib.items()}
-    top = max(logL.values())
-    w = {name: math.exp(v - top) for name, v in logL.items()}
-    total = sum(w.values())
-    post = {name: v / total for name, v in w.items()}
-    return {"posterior": post, "most_probable": max(post, key=post.get), "probability_healthy": post["healthy"],
-            "snr_dB": float(snr), "snr_driving_dB": snr_dB(part, rate_Hz, speed_Hz), "window_s": window, "draws": draws,
-            "method": "Gaussian synthetic likelihood (Wood 2010), uniform prior over the hypotheses"}
+    lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
+                                      progress=progress, cache=cache, crack_nodes=crack_nodes)
+    return result(lib, info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz))
+
+
+def result(lib, info, y, snr, window, snr_driving=None):
+    """The ``infer`` dict of feature vector y on a loaded library."""
+    pred = predictive(lib)
+    hyps, log_ev = posterior(lib, y, pred)
+    post = {n: e["probability"] for n, e in hyps.items()}
+    near = indistinguishable(log_ev)
+    notes = list(NOTES)
+    if near:
+        notes.append(f"{', '.join(sorted({n for pair in near for n in pair}))}: evidence within a factor "
+                     f"{INDISTINCT:g} of the most probable; the record cannot tell them apart")
+    return {"most_probable": max(post, key=post.get), "probability_healthy": post.get("healthy", 0.0),
+            "hypotheses": hyps, "posterior": post, "drivers": drivers(lib, y, pred) if "healthy" in lib["kinds"] else [],
+            "indistinguishable": near, "notes": notes, "snr_dB": float(snr), "snr_driving_dB": snr_driving,
+            "window_s": window, "draws": info["draws"],
+            "method": "Bayesian synthetic likelihood (Price et al. 2018), Student-t predictive per severity node "
+                      "interpolated in severity; uniform priors",
+            "library": info}
+
+
+def acceptance_cases(study, crack_mm=1.6, pitting="moderate"):
+    """[(truth hypothesis, study values)] of a validation: the healthy pair, a crack of crack_mm
+    and ``pitting`` of the study's faulty member (fault.gear)."""
+    m = study["fault.gear"]
+    return [("healthy", {}), (f"crack ({m})", {"fault.gear": m, "fault.crack_mm": crack_mm}),
+            (f"pitting ({m})", {"fault.gear": m, "fault.pitting": pitting})]
+
+
+def truth_severity(kind, values):
+    if kind == "crack":
+        return values["fault.crack_mm"]
+    return float(lib_mod.PITTING_LEVELS.index(values["fault.pitting"]) + 1) if kind == "pitting" else None
+
+
+def held_out(study, values, rate_Hz, window, snr, seed):
+    """(feature vector, measured speed) of a held-out record: the library's nuisance distribution,
+    seeds at and above HELD_OUT_SEEDS (noise, tooth errors, sensor, speed and load values the
+    library was not built with)."""
+    st, speed = lib_mod.nuisance(study.with_values(values) if values else study, rate_Hz, lib_mod.snr_bin(snr),
+                                 lib_mod.HELD_OUT_SEEDS + seed)
+    y, rate = lib_mod.record(st, window)
+    return lib_mod.features(lib_mod.first(y, rate, window), rate, st, speed), speed
+
+
+def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=6, seed=1, cases=None,
+             mismatch_records=3, progress=None, cache=True, crack_nodes=lib_mod.CRACK_NODES, healthy_draws=None):
+    """Held-out validation of ``infer`` on the study's library (``records`` records spread over
+    ``cases``, default ``acceptance_cases``; SNR drawn in snr's bin): {"records", "labels",
+    "confusion" (rows: truth, columns: most probable, in "labels" order), "accuracy",
+    "severity_mae": {kind: {"value", "unit", "percent_of_max", "records"}}, "coverage90" (share
+    of the faulty records whose true hypothesis' 90 % interval holds the true severity),
+    "coverage90_by_kind", "mismatch": [{"option", "value", "truth", "most_probable",
+    "probability_truth", "estimate", "covered"}] (``mismatch_records`` records per MISMATCH option
+    of the crack case), "seeds", "snr_dB", "library", "cpu_s"}."""
+    import time
+    start = time.process_time()
+    _check_snr(snr)
+    if isinstance(records, bool) or not isinstance(records, int) or not 1 <= records <= 100000:
+        raise StudyError(f"--records = {records!r}: must be an integer in [1, 100000]", value=records)
+    speed = study["dynamics.input_speed_Hz"]
+    window = window_s or 2.0 / min(f for f, _ in lib_mod.members(study, speed).values())
+    lib, info = lib_mod.load_or_build(study, rate_Hz, window, snr, draws, healthy_draws, seed=0, progress=progress,
+                                      cache=cache, crack_nodes=crack_nodes)
+    pred = predictive(lib)
+    cases = cases or acceptance_cases(study)
+    labels = list(lib["names"])
+    confusion = np.zeros((len(labels), len(labels)), dtype=int)
+    errors = {"crack": [], "pitting": []}
+    covered = {"crack": [], "pitting": []}
+    seeds = []
+
+    def judge(values, truth, s):
+        f, measured = held_out(study, values, rate_Hz, window, snr, s)
+        hyps, _ = posterior(lib, f, pred)
+        best = max(hyps, key=lambda n: hyps[n]["probability"])
+        kind = hyps[truth]["kind"]
+        sev = hyps[truth]["severity"]
+        true_value = truth_severity(kind, values)
+        inside = None if sev is None else bool(sev["interval90"][0] <= true_value <= sev["interval90"][1])
+        return best, hyps, kind, sev, true_value, inside
+
+    for r in range(records):
+        truth, values = cases[r % len(cases)]
+        s = seed * 1_000_003 + r
+        seeds.append(lib_mod.HELD_OUT_SEEDS + s)
+        best, hyps, kind, sev, true_value, inside = judge(values, truth, s)
+        confusion[labels.index(truth), labels.index(best)] += 1
+        if sev is not None:
+            errors[kind].append(abs(sev["estimate"] - true_value))
+            covered[kind].append(inside)
+        if progress:
+            progress(f"validation: record {r + 1}/{records}")
+    mae = {}
+    for kind, e in errors.items():
+        if e:
+            h = lib["kinds"].index(kind)
+            top = (lib_mod.crack_max_mm(study, study["fault.gear"]) if kind == "crack" else len(lib_mod.PITTING_LEVELS))
+            mae[kind] = {"value": float(np.mean(e)), "unit": SEVERITY_LABELS[kind][1],
+                         "percent_of_max": float(100 * np.mean(e) / top), "records": len(e),
+                         "max_label": "q_max (fault.crack_max)" if kind == "crack" else "severe (level 3)",
+                         "grid_span": [lib["nodes"][h][0], lib["nodes"][h][-1]]}
+    mismatch = []
+    crack = next((c for c in cases if c[1].get("fault.crack_mm")), None)
+    for key, value in (MISMATCH if crack and mismatch_records else ()):
+        for r in range(mismatch_records):
+            s = seed * 1_000_003 + 500_000 + r
+            best, hyps, kind, sev, true_value, inside = judge({**crack[1], key: value}, crack[0], s)
+            mismatch.append({"option": f"{key} = {value}", "truth": crack[0], "true_severity": true_value,
+                             "most_probable": best, "probability_truth": hyps[crack[0]]["probability"],
+                             "estimate": sev["estimate"], "interval90": sev["interval90"], "covered": inside})
+            if progress:
+                progress(f"mismatch: {key} = {value}, record {r + 1}/{mismatch_records}")
+    every = covered["crack"] + covered["pitting"]
+    return {"records": records, "labels": labels, "confusion": confusion.tolist(),
+            "accuracy": float(np.trace(confusion) / records), "severity_mae": mae,
+            "coverage90": float(np.mean(every)) if every else float("nan"),
+            "coverage90_by_kind": {k: float(np.mean(v)) for k, v in covered.items() if v},
+            "mismatch": mismatch, "seeds": {"first": seeds[0], "last": seeds[-1], "library_below": lib_mod.HELD_OUT_SEEDS},
+            "snr_dB": float(snr), "snr_bin_dB": list(lib_mod.snr_bin(snr)), "window_s": window,
+            "cases": [{"truth": t, "values": v} for t, v in cases], "library": info,
+            "cpu_s": time.process_time() - start}

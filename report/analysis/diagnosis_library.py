@@ -1,0 +1,230 @@
+"""The severity space of a study's pair mapped by the model: per fault hypothesis a severity
+grid, and at each grid node simulated records with nuisance draws, reduced to their feature
+vectors; cached per study under the user's cache.
+
+* Hypotheses (``hypotheses``): healthy; a crack of the pinion or of the gear (tooth 0), its
+  length ``fault.crack_mm`` at CRACK_NODES of the member's q_max (faults.crack_max); pitting of
+  either member at the preset levels slight, moderate, severe (``fault.pitting``; Liang, Zuo &
+  Pandey 2014 layouts).
+* Nuisance draws (``nuisance``), each record its own: driving speed x U(1 -+ SPEED_TOLERANCE)
+  (each record analysed at its own speed: the speed is measured), driving torque x
+  U(1 -+ LOAD_TOLERANCE), dynamics.mesh_damping_ratio x U(DAMPING_RANGE), the tooth errors of the
+  study's ISO 1328 grade with their own errors.seed, the sensor's bandwidth and mounted resonance
+  x U(SENSOR_RANGE) (a sensor other than ideal), white noise at an SNR uniform over the record's
+  SNR bin (SNR_BIN dB wide) with its own seed; resampled to the record's rate.
+* Features (``features``), per member, of the synchronous average over the record's first
+  ``window_s`` (engine.condition; Lebold et al. 2000; Zakrajsek, Townsend & Decker 1993): log FM4,
+  log NA4, log M6A, log energy ratio, log sideband level factor and log RMS(residual) /
+  RMS(average) (all scale-free: no sensor gain is assumed).
+* Cache (``load_or_build``): one .npz per (study physics, rate, window, SNR bin, grid, draws,
+  code: the generated source hash and LIBRARY_VERSION) under <cache root>/diagnosis/, written
+  atomically (a temporary file renamed).
+"""
+import hashlib
+import json
+import math
+import os
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from gearfault.engine import condition, dynamics, errors, faults, signals
+from gearfault.engine.keys import StudyError
+
+#: bump when the records or features change: cached libraries of another version are rebuilt
+LIBRARY_VERSION = 1
+MEMBERS = ("pinion", "gear")
+#: crack nodes, fractions of the member's q_max (faults.crack_max)
+CRACK_NODES = tuple(round(0.05 * i, 2) for i in range(1, 15))
+PITTING_LEVELS = ("slight", "moderate", "severe")
+SPEED_TOLERANCE, LOAD_TOLERANCE = 0.01, 0.10
+DAMPING_RANGE, SENSOR_RANGE = (0.7, 1.4), (0.8, 1.25)
+SNR_BIN = 5.0
+FEATURES = ("fm4", "na4", "m6a", "energy_ratio", "sideband_level_factor", "residual_ratio")
+#: library seeds lie below 2**40, held-out (validation) seeds at and above it: never shared
+HELD_OUT_SEEDS = 2 ** 40
+
+
+def snr_bin(snr):
+    """(low, high) dB of the SNR bin holding snr: SNR_BIN wide, centred on a multiple of it."""
+    centre = SNR_BIN * round(snr / SNR_BIN)
+    return centre - SNR_BIN / 2, centre + SNR_BIN / 2
+
+
+def members(study, speed_Hz):
+    """{member: (shaft Hz, teeth)} with the driving member at speed_Hz."""
+    teeth = {"pinion": study["pinion.teeth"], "gear": study["gear.teeth"]}
+    z = teeth[study["pair.driving"]]
+    return {m: (speed_Hz * z / t, t) for m, t in teeth.items()}
+
+
+def feature_names():
+    return [f"{name} ({m})" for m in MEMBERS for name in FEATURES]
+
+
+def features(x, rate_Hz, study, speed_Hz):
+    """The feature vector (module doc) of a record, members in MEMBERS order."""
+    out = []
+    for m in MEMBERS:
+        shaft, teeth = members(study, speed_Hz)[m]
+        ind, parts = condition.analyse(x, rate_Hz, shaft, teeth)
+        centred = parts["average"] - parts["average"].mean()
+        ind["residual_ratio"] = math.sqrt(np.mean(parts["residual"] ** 2) / max(np.mean(centred ** 2), 1e-300))
+        out += [math.log(max(ind[name], 1e-300)) if math.isfinite(ind[name]) else math.log(1e-300) for name in FEATURES]
+    return np.array(out)
+
+
+def crack_max_mm(study, member):
+    """q_max (mm) of the member's crack percentages."""
+    return 1e3 * faults.crack_max(study.with_values({"fault.gear": member}))
+
+
+def hypotheses(study, crack_nodes=CRACK_NODES):
+    """[(name, kind, member, severity key, [(severity, study values)])]: the healthy pair, a crack
+    of each member at crack_nodes (fractions) of its q_max, pitting of each member at PITTING_LEVELS."""
+    out = [("healthy", "healthy", None, None, [(0.0, {})])]
+    for m in MEMBERS:
+        q = crack_max_mm(study, m)
+        out.append((f"crack ({m})", "crack", m, "fault.crack_mm",
+                    [(round(f * q, 4), {"fault.gear": m, "fault.crack_mm": round(f * q, 4)}) for f in crack_nodes]))
+    for m in MEMBERS:
+        out.append((f"pitting ({m})", "pitting", m, "fault.pitting",
+                    [(float(i + 1), {"fault.gear": m, "fault.pitting": lvl}) for i, lvl in enumerate(PITTING_LEVELS)]))
+    return out
+
+
+def nuisance(study, rate_Hz, snr_range, seed):
+    """(study of one nuisance draw, its driving speed): module doc."""
+    rng = np.random.default_rng(seed)
+    speed = study["dynamics.input_speed_Hz"] * rng.uniform(1 - SPEED_TOLERANCE, 1 + SPEED_TOLERANCE)
+    values = {"dynamics.input_speed_Hz": speed,
+              "load.driving_torque_Nm": study["load.driving_torque_Nm"] * rng.uniform(1 - LOAD_TOLERANCE,
+                                                                                     1 + LOAD_TOLERANCE),
+              "dynamics.mesh_damping_ratio": min(1.0, study["dynamics.mesh_damping_ratio"] * rng.uniform(*DAMPING_RANGE)),
+              "measurement.sample_rate_Hz": float(rate_Hz), "measurement.seed": int(rng.integers(2 ** 62))}
+    errors_seed = int(rng.integers(HELD_OUT_SEEDS))
+    if study["errors.iso1328_grade"] > 0:
+        values["errors.seed"] = errors_seed + (HELD_OUT_SEEDS if seed >= HELD_OUT_SEEDS else 0)
+    if study["measurement.sensor"] != "ideal":
+        values["measurement.bandwidth_Hz"] = study["measurement.bandwidth_Hz"] * rng.uniform(*SENSOR_RANGE)
+        values["measurement.resonance_Hz"] = study["measurement.resonance_Hz"] * rng.uniform(*SENSOR_RANGE)
+    snr = rng.uniform(*snr_range)
+    values.update({"measurement.noise": "white" if math.isfinite(snr) else "none",
+                   "measurement.snr_dB": float(min(snr, 200.0))})
+    return study.with_values(values), speed
+
+
+def record(study, window_s):
+    """(acceleration samples, rate) of the study over whole revolutions of its faulty member
+    covering window_s (the periodic steady state: engine.dynamics)."""
+    t = dynamics.timing(study)
+    revolutions = max(1, math.ceil(window_s / t["fault_revolution_s"]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", errors.ShortRecordWarning)   # a slice of the hunting period: intended
+        response = dynamics.simulate(study, revolutions * t["fault_revolution_s"])
+    dt, y = signals.sampled(response, study)["acceleration"]
+    return y, 1.0 / dt
+
+
+def first(x, rate_Hz, window_s):
+    """The samples of x within its first window_s (one more than window_s rate_Hz rounded up, so
+    that a window of whole revolutions holds them all)."""
+    return x[:min(x.size, math.ceil(window_s * rate_Hz) + 1)]
+
+
+def draw_features(study, rate_Hz, window_s, snr_range, seed):
+    """The feature vector of one nuisance draw of the study."""
+    st, speed = nuisance(study, rate_Hz, snr_range, seed)
+    y, rate = record(st, window_s)
+    return features(first(y, rate, window_s), rate, st, speed)
+
+
+def build(study, rate_Hz, window_s, snr, draws=6, healthy_draws=None, seed=0, selected=None, progress=None,
+          crack_nodes=CRACK_NODES):
+    """{"names", "kinds", "members", "keys", "nodes": [[severity]], "features": [array (nodes,
+    draws, p)], "draws", "cpu_s"}: the library of the study (module doc), ``draws`` records per
+    node (``healthy_draws``, default 3 draws, at the healthy node); ``selected``: the hypothesis
+    names to build (default all); ``crack_nodes``: fractions of q_max."""
+    start = time.process_time()
+    snr_range = snr_bin(snr)
+    hyps = [h for h in hypotheses(study, crack_nodes) if selected is None or h[0] in selected]
+    total = sum(len(h[4]) for h in hyps)
+    out = {"names": [], "kinds": [], "members": [], "keys": [], "nodes": [], "features": []}
+    done = 0
+    for h, (name, kind, member, key, nodes) in enumerate(hyps):
+        n = (healthy_draws or 3 * draws) if kind == "healthy" else draws
+        rows = []
+        for k, (_, values) in enumerate(nodes):
+            st = study.with_values(values) if values else study
+            rows.append([draw_features(st, rate_Hz, window_s, snr_range, seed * 1_000_003 + h * 10_007 + k * 101 + d)
+                         for d in range(n)])
+            done += 1
+            if progress:
+                progress(f"diagnosis library: {name} node {k + 1}/{len(nodes)} ({done}/{total} nodes)")
+        for field, value in zip(("names", "kinds", "members", "keys"), (name, kind, member, key)):
+            out[field].append(value)
+        out["nodes"].append([s for s, _ in nodes])
+        out["features"].append(np.array(rows))
+    out.update({"draws": int(sum(f.shape[0] * f.shape[1] for f in out["features"])),
+                "cpu_s": time.process_time() - start})
+    return out
+
+
+def cache_key(study, rate_Hz, window_s, snr, draws, healthy_draws, seed, selected, crack_nodes):
+    """sha256 of what the library depends on (module doc)."""
+    from gearfault import generated
+    values = {k: v for k, v in study.values.items() if not k.startswith("fault.") or k in (
+        "fault.crack_angle_deg", "fault.crack_convention", "fault.crack_rule", "fault.crack_fillet",
+        "fault.crack_start", "fault.crack_max", "fault.pit_diameter_mm", "fault.pit_depth_mm")}
+    text = json.dumps({"study": values, "rate": float(rate_Hz), "window": round(float(window_s), 9),
+                       "snr_bin": snr_bin(snr), "draws": draws, "healthy_draws": healthy_draws, "seed": seed,
+                       "selected": sorted(selected) if selected else None, "crack_nodes": list(crack_nodes),
+                       "version": LIBRARY_VERSION, "code": generated.SOURCE_HASH}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def cache_path(key):
+    from gearfault import generated
+    return generated.cache_root() / "diagnosis" / f"{key[:24]}.npz"
+
+
+def _save(path, lib):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
+    os.close(fd)
+    try:
+        meta = {k: lib[k] for k in ("names", "kinds", "members", "keys", "nodes", "draws", "cpu_s")}
+        np.savez(tmp, meta=json.dumps(meta), **{f"f{i}": f for i, f in enumerate(lib["features"])})
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _load(path):
+    with np.load(path) as z:
+        lib = json.loads(str(z["meta"]))
+        lib["features"] = [z[f"f{i}"] for i in range(len(lib["names"]))]
+    return lib
+
+
+def load_or_build(study, rate_Hz, window_s, snr, draws=6, healthy_draws=None, seed=0, selected=None, progress=None,
+                  cache=True, crack_nodes=CRACK_NODES):
+    """(library, {"path", "cached", "draws", "cpu_s"}): the cached library of these settings, or
+    a new one built (``build``) and cached; ``cache=False`` builds without reading or writing."""
+    if not isinstance(draws, int) or isinstance(draws, bool) or not 3 <= draws <= 1000:
+        raise StudyError(f"draws = {draws!r}: must be an integer in [3, 1000] (records per severity node)", value=draws)
+    path = cache_path(cache_key(study, rate_Hz, window_s, snr, draws, healthy_draws, seed, selected, crack_nodes))
+    if cache and path.exists():
+        try:
+            lib = _load(path)
+            return lib, {"path": str(path), "cached": True, "draws": lib["draws"], "cpu_s": lib["cpu_s"]}
+        except (OSError, ValueError, KeyError):
+            warnings.warn(f"diagnosis library {path} unreadable: rebuilt")
+    lib = build(study, rate_Hz, window_s, snr, draws, healthy_draws, seed, selected, progress, crack_nodes)
+    if cache:
+        _save(path, lib)
+    return lib, {"path": str(path) if cache else "", "cached": False, "draws": lib["draws"], "cpu_s": lib["cpu_s"]}
