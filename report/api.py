@@ -484,7 +484,7 @@ def response_figure(result, path):
         raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
 
 
-def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=6):
+def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=12):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving

@@ -142,7 +142,7 @@ def draw_features(study, rate_Hz, window_s, snr_range, seed):
     return features(first(y, rate, window_s), rate, st, speed)
 
 
-def build(study, rate_Hz, window_s, snr, draws=6, healthy_draws=None, seed=0, selected=None, progress=None,
+def build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, seed=0, selected=None, progress=None,
           crack_nodes=CRACK_NODES):
     """{"names", "kinds", "members", "keys", "nodes": [[severity]], "features": [array (nodes,
     draws, p)], "draws", "cpu_s"}: the library of the study (module doc), ``draws`` records per
@@ -211,7 +211,7 @@ def _load(path):
     return lib
 
 
-def load_or_build(study, rate_Hz, window_s, snr, draws=6, healthy_draws=None, seed=0, selected=None, progress=None,
+def load_or_build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, seed=0, selected=None, progress=None,
                   cache=True, crack_nodes=CRACK_NODES):
     """(library, {"path", "cached", "draws", "cpu_s"}): the cached library of these settings, or
     a new one built (``build``) and cached; ``cache=False`` builds without reading or writing."""

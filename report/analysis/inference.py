@@ -7,12 +7,15 @@ nonlinear ecological systems", Nature 466), its Gaussian replaced by the posteri
 a Gaussian of unknown mean and covariance, so that a few draws per node are not over-confident:
 
 * At node k of a hypothesis (D draws, features F, mean m_k, sample covariance S_k), the covariance
-  has a normal-inverse-Wishart prior centred on the library's pooled within-node covariance S_0
+  has a normal-inverse-Wishart prior centred on the hypothesis' pooled within-node covariance S_0
   (nu_0 = 2p degrees of freedom: p - 1 pseudo-draws); the predictive of a new record's features is
   the Student t with nu = p + D + 1 degrees of freedom, location m_k and scale
-  Lambda_k (D + 1) / (D nu), Lambda_k = (p - 1) S_0 + (D - 1) S_k (Murphy 2007, "Conjugate
+  c Lambda_k (D + 1) / (D nu), Lambda_k = (p - 1) S_0 + (D - 1) S_k (Murphy 2007, "Conjugate
   Bayesian analysis of the Gaussian distribution", eq. 258; Gelman et al. 2013, Bayesian Data
   Analysis, 3rd ed., sec. 3.6).
+* Calibration (``calibrate``): the inflation c is the smallest of INFLATIONS at which the 90 %
+  intervals of the library's own draws, each left out of its node, hold the draw's severity in
+  at least 90 % of them (the coverage property: Prangle, Blum, Popovic & Sisson 2014).
 * Surrogate in severity: location and scale interpolated linearly between the nodes onto
   GRID_POINTS severities (a convex mix of positive-definite scales stays one); uniform prior over
   the nodes' span; the posterior density on that grid, its MAP estimate and equal-tailed 90 %
@@ -52,35 +55,97 @@ def snr_dB(x, rate_Hz, speed_Hz):
     return 10 * math.log10(power / noise) if noise > 0 and power > 0 else math.inf
 
 
-def predictive(lib):
-    """Per hypothesis [(location (K, p), scale (K, p, p), dof (K,))]: the Student-t predictive
-    of each node (module doc)."""
-    feats = lib["features"]
-    p = feats[0].shape[2]
-    dof_total = sum(f.shape[0] * (f.shape[1] - 1) for f in feats)
-    S0 = sum(np.einsum("kdi,kdj->ij", f - f.mean(axis=1, keepdims=True), f - f.mean(axis=1, keepdims=True))
-             for f in feats) / dof_total
+def _node_predictive(f, S0, inflation=1.0):
+    """(location, scale, dof) of the Student-t predictive of one node's draws f (D, p) with the
+    prior scale S0 (module doc), the scale times ``inflation``."""
+    D, p = f.shape
+    m = f.mean(axis=0)
+    r = f - m
+    nu = p + D + 1
+    return m, inflation * ((p - 1) * S0 + r.T @ r) * (D + 1) / (D * nu) + 1e-12 * np.eye(p), float(nu)
+
+
+def _pooled(f):
+    """The pooled within-node covariance of a hypothesis' draws f (K, D, p)."""
+    r = f - f.mean(axis=1, keepdims=True)
+    return np.einsum("kdi,kdj->ij", r, r) / (f.shape[0] * (f.shape[1] - 1))
+
+
+def predictive(lib, inflation=None):
+    """Per hypothesis (location (K, p), scale (K, p, p), dof (K,)): the Student-t predictive of
+    each node (module doc), the scales times ``inflation`` (default: the library's, ``calibrate``)."""
+    c = lib.get("inflation", 1.0) if inflation is None else inflation
     out = []
-    for f in feats:
-        D = f.shape[1]
-        m = f.mean(axis=1)
-        r = f - m[:, None, :]
-        Lam = (p - 1) * S0 + np.einsum("kdi,kdj->kij", r, r)
-        nu = p + D + 1
-        out.append((m, Lam * (D + 1) / (D * nu) + 1e-12 * np.eye(p), np.full(len(m), float(nu))))
+    for f in lib["features"]:
+        S0 = _pooled(f)
+        nodes = [_node_predictive(f[k], S0, c) for k in range(f.shape[0])]
+        out.append(tuple(np.array(a) for a in zip(*nodes)))
     return out
 
 
 def log_t(y, loc, scale, nu):
     """log of the multivariate Student t density t_nu(y; loc, scale), vectorised over the leading axis."""
     p = y.size
+    maha, logdet = _quadratic(y, loc, scale)
+    return _log_t_of(maha, logdet, nu, p)
+
+
+def _quadratic(y, loc, scale):
+    """(r' scale^-1 r, log det scale), r = y - loc, over the leading axis."""
     L = np.linalg.cholesky(scale)
     z = np.linalg.solve(L, (y - loc)[..., None])[..., 0]
-    maha = np.sum(z * z, axis=-1)
-    logdet = 2 * np.sum(np.log(np.diagonal(L, axis1=-2, axis2=-1)), axis=-1)
+    return np.sum(z * z, axis=-1), 2 * np.sum(np.log(np.diagonal(L, axis1=-2, axis2=-1)), axis=-1)
+
+
+def _log_t_of(maha, logdet, nu, p):
     from scipy.special import gammaln
     return (gammaln((nu + p) / 2) - gammaln(nu / 2) - p / 2 * np.log(nu * math.pi) - logdet / 2
             - (nu + p) / 2 * np.log1p(maha / nu))
+
+
+#: the covariance inflations ``calibrate`` chooses from (geometric, 1/2 to 8)
+INFLATIONS = tuple(float(v) for v in np.geomspace(0.5, 8.0, 25))
+
+
+def calibrate(lib, mass=0.9):
+    """(inflation, leave-one-out coverage): the smallest of INFLATIONS at which the ``mass``
+    interval of each faulty hypothesis, computed without one of its draws (that node's
+    predictive from the other D - 1), holds the draw's severity for at least ``mass`` of the
+    library's draws (the coverage property of Prangle, Blum, Popovic & Sisson 2014, "Diagnostic
+    tools for approximate Bayesian computation using the coverage property", Aust. N. Z. J. Stat.
+    56, applied to the library's own draws; no held-out record is used)."""
+    inside = np.zeros(len(INFLATIONS))
+    count = 0
+    for h, f in enumerate(lib["features"]):
+        kind = lib["kinds"][h]
+        if kind == "healthy":
+            continue
+        S0 = _pooled(f)
+        base = predictive({"features": [f]}, 1.0)[0]
+        K, D, p = f.shape
+        for k in range(K):
+            for d in range(D):
+                y = f[k, d]
+                loc, scale, nu = (a.copy() for a in base)
+                loc[k], scale[k], nu[k] = _node_predictive(np.delete(f[k], d, axis=0), S0)
+                grid, gl, gs, gn = surrogate(lib["nodes"][h], loc, scale, nu, kind)
+                maha, logdet = _quadratic(y, gl, gs)
+                for i, c in enumerate(INFLATIONS):
+                    logL = _log_t_of(maha / c, logdet + p * math.log(c), gn, p)
+                    w = np.exp(logL - logL.max())
+                    lo, hi = interval(grid, w / w.sum(), mass)
+                    inside[i] += lo <= lib["nodes"][h][k] <= hi
+                count += 1
+    coverage = inside / max(count, 1)
+    i = next((i for i, v in enumerate(coverage) if v >= mass), len(INFLATIONS) - 1)
+    return INFLATIONS[i], float(coverage[i])
+
+
+def prepare(lib):
+    """The library with its covariance inflation and leave-one-out coverage (``calibrate``) set."""
+    if "inflation" not in lib:
+        lib["inflation"], lib["loo_coverage90"] = calibrate(lib)
+    return lib
 
 
 def surrogate(nodes, loc, scale, nu, kind):
@@ -183,7 +248,7 @@ def _check_snr(snr):
         raise StudyError(f"--snr-dB = {snr!r}: must be a number in [-20, 200] dB", value=snr)
 
 
-def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=6, seed=0, tacho=None, selected=None, progress=None,
+def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tacho=None, selected=None, progress=None,
           cache=True, crack_nodes=lib_mod.CRACK_NODES):
     """The fault hypotheses' probabilities, severity posteriors and drivers of a record at
     rate_Hz, driving speed speed_Hz, stated SNR ``snr`` dB (module doc; the returned dict is the
@@ -199,11 +264,11 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=6, seed=0, tach
     base = study.with_values({"dynamics.input_speed_Hz": float(speed_Hz)})
     lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
                                       progress=progress, cache=cache, crack_nodes=crack_nodes)
-    return result(lib, info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz))
+    return result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz))
 
 
 def result(lib, info, y, snr, window, snr_driving=None):
-    """The ``infer`` dict of feature vector y on a loaded library."""
+    """The ``infer`` dict of feature vector y on a loaded library (``prepare``d: else uninflated)."""
     pred = predictive(lib)
     hyps, log_ev = posterior(lib, y, pred)
     post = {n: e["probability"] for n, e in hyps.items()}
@@ -216,8 +281,10 @@ def result(lib, info, y, snr, window, snr_driving=None):
             "hypotheses": hyps, "posterior": post, "drivers": drivers(lib, y, pred) if "healthy" in lib["kinds"] else [],
             "indistinguishable": near, "notes": notes, "snr_dB": float(snr), "snr_driving_dB": snr_driving,
             "window_s": window, "draws": info["draws"],
-            "method": "Bayesian synthetic likelihood (Price et al. 2018), Student-t predictive per severity node "
-                      "interpolated in severity; uniform priors",
+            "calibration": {"inflation": lib.get("inflation", 1.0), "loo_coverage90": lib.get("loo_coverage90")},
+            "method": "Bayesian synthetic likelihood (Price et al. 2018): a Student-t predictive per severity node, "
+                      "interpolated in severity, its scale inflated to 90 % leave-one-out coverage of the library "
+                      "(Prangle et al. 2014); uniform priors",
             "library": info}
 
 
@@ -245,7 +312,7 @@ def held_out(study, values, rate_Hz, window, snr, seed):
     return lib_mod.features(lib_mod.first(y, rate, window), rate, st, speed), speed
 
 
-def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=6, seed=1, cases=None,
+def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=12, seed=1, cases=None,
              mismatch_records=3, progress=None, cache=True, crack_nodes=lib_mod.CRACK_NODES, healthy_draws=None):
     """Held-out validation of ``infer`` on the study's library (``records`` records spread over
     ``cases``, default ``acceptance_cases``; SNR drawn in snr's bin): {"records", "labels",
@@ -264,7 +331,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     window = window_s or 2.0 / min(f for f, _ in lib_mod.members(study, speed).values())
     lib, info = lib_mod.load_or_build(study, rate_Hz, window, snr, draws, healthy_draws, seed=0, progress=progress,
                                       cache=cache, crack_nodes=crack_nodes)
-    pred = predictive(lib)
+    pred = predictive(prepare(lib))
     cases = cases or acceptance_cases(study)
     labels = list(lib["names"])
     confusion = np.zeros((len(labels), len(labels)), dtype=int)
@@ -321,4 +388,36 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
             "mismatch": mismatch, "seeds": {"first": seeds[0], "last": seeds[-1], "library_below": lib_mod.HELD_OUT_SEEDS},
             "snr_dB": float(snr), "snr_bin_dB": list(lib_mod.snr_bin(snr)), "window_s": window,
             "cases": [{"truth": t, "values": v} for t, v in cases], "library": info,
+            "calibration": {"inflation": lib["inflation"], "loo_coverage90": lib["loo_coverage90"]},
             "cpu_s": time.process_time() - start}
+
+
+def summary_markdown(runs):
+    """The README's validation table of {label: ``validate`` result}: one row per run."""
+    lines = ["| study (held-out records) | fault type right | crack MAE | pitting level MAE | 90 % interval holds the truth "
+             "| library: records, CPU; inflation c |", "|---|---|---|---|---|---|"]
+    for label, v in runs.items():
+        crack, pit = v["severity_mae"].get("crack"), v["severity_mae"].get("pitting")
+        cov = v["coverage90_by_kind"]
+        lines.append(f"| {label} ({v['records']}) | {100 * v['accuracy']:.1f} % | "
+                     + (f"{crack['value']:.3f} mm ({crack['percent_of_max']:.2f} % of q_max)" if crack else "–") + " | "
+                     + (f"{pit['value']:.2f}" if pit else "–") + " | "
+                     + ", ".join(f"{kind} {100 * c:.1f} %" for kind, c in cov.items())
+                     + f" | {v['library']['draws']}, {v['library']['cpu_s']:.0f} s; {v['calibration']['inflation']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def mismatch_markdown(runs):
+    """The README's model-mismatch table: per run and option, the records' most probable
+    hypotheses, the mean crack estimate and how many 90 % intervals hold the truth."""
+    lines = ["| study | records made with | most probable | crack estimate (truth 1.6 mm) | interval holds the truth |",
+             "|---|---|---|---|---|"]
+    for label, v in runs.items():
+        options = dict.fromkeys(m["option"] for m in v["mismatch"])
+        for option in options:
+            rows = [m for m in v["mismatch"] if m["option"] == option]
+            names = ", ".join(f"{n} ×{sum(r['most_probable'] == n for r in rows)}"
+                              for n in dict.fromkeys(r["most_probable"] for r in rows))
+            lines.append(f"| {label} | `{option}` | {names} | {np.mean([r['estimate'] for r in rows]):.2f} mm | "
+                         f"{sum(bool(r['covered']) for r in rows)}/{len(rows)} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,28 @@
+"""Benchmark (``invoke bench``): the diagnosis's validation on held-out records of the thesis pair
+(200 records at 20 dB: healthy, a 1.6 mm pinion crack, moderate pinion pitting), recomputed and
+compared with the run pinned in tests/reference_data/diagnosis_validation.json (the README's
+table; `invoke diagnosis-validation` writes it for every run of tasks.DIAGNOSIS_RUNS); the check
+of issue 26: the fault type right and the 90 % interval holding the true severity in about 90 %
+of the records."""
+import json
+from pathlib import Path
+
+import pytest
+
+from gearfault.analysis import inference
+
+pytestmark = pytest.mark.bench
+
+PINNED = Path(__file__).resolve().parent / "reference_data" / "diagnosis_validation.json"
+
+
+def test_thesis_validation_is_the_pinned_one(thesis):
+    pinned = json.loads(PINNED.read_text())["thesis pair"]
+    v = inference.validate(thesis, records=pinned["records"], snr=20.0, mismatch_records=3)
+    print(f"thesis validation: accuracy {v['accuracy']:.3f}, coverage {v['coverage90']:.3f}, {v['cpu_s']:.0f} s CPU "
+          f"(library {v['library']['cpu_s']:.0f} s, cached {v['library']['cached']})")
+    assert v["confusion"] == pinned["confusion"]
+    assert v["coverage90"] == pytest.approx(pinned["coverage90"])
+    assert v["severity_mae"]["crack"]["value"] == pytest.approx(pinned["severity_mae"]["crack"]["value"], rel=1e-6)
+    assert v["accuracy"] >= 0.95
+    assert 0.85 <= v["coverage90_by_kind"]["crack"] <= 0.97
