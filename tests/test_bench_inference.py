@@ -26,3 +26,20 @@ def test_thesis_validation_is_the_pinned_one(thesis):
     assert v["severity_mae"]["crack"]["value"] == pytest.approx(pinned["severity_mae"]["crack"]["value"], rel=1e-6)
     assert v["accuracy"] >= 0.95
     assert 0.85 <= v["coverage90_by_kind"]["crack"] <= 0.97
+
+
+def test_a_cached_diagnosis_takes_seconds(thesis):
+    """infer on a 1.6 mm crack record with the thesis library cached (the first diagnosis builds
+    it: its CPU time is the pinned run's "library" "cpu_s"): at most 10 s CPU."""
+    import time
+    from gearfault.analysis import diagnosis_library as library
+    st, speed = library.nuisance(thesis.with_values({"fault.crack_mm": 1.6}), 50000.0, (18.0, 22.0),
+                                 library.HELD_OUT_SEEDS + 99)
+    y, rate = library.record(st, 0.1)
+    inference.infer(thesis, y, rate, speed, 20.0)                  # builds or reads the library
+    start = time.process_time()
+    out = inference.infer(thesis, y, rate, speed, 20.0)
+    cpu = time.process_time() - start
+    print(f"cached diagnosis: {cpu:.2f} s CPU; library {out['library']}")
+    assert out["library"]["cached"] and out["most_probable"] == "crack (pinion)"
+    assert cpu <= 10.0

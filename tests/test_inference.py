@@ -66,7 +66,7 @@ def small(thesis, tmp_path_factory):
         os.environ.pop("GEARFAULT_CACHE")
     records = [(truth, values, inference.held_out(thesis, values, 50000.0, window, 20.0, s)[0])
                for s, (truth, values) in enumerate(2 * [("healthy", {}), ("crack (pinion)", {"fault.crack_mm": 1.6})])]
-    return lib, info, again, info2, records
+    return inference.prepare(lib), info, again, info2, records
 
 
 def test_library_is_cached(small):
@@ -91,3 +91,28 @@ def test_held_out_records_are_recognised_with_the_true_crack_inside_the_interval
             assert lo <= 1.6 <= hi and np.subtract(*sev["interval90"][::-1]) < 0.15 * q
             assert abs(sev["estimate"] - 1.6) < 0.1 * q
             assert out["drivers"][0]["member"] == "pinion" and abs(out["drivers"][0]["z"]) > 3
+
+
+def test_validate_and_missing_record_are_refused_in_one_line():
+    from gearfault_cli import assert_one_line_error, run
+    assert_one_line_error(run("diagnose", "--validate", "--records", "0"), "--records = 0")
+    assert_one_line_error(run("diagnose", "--validate", "--snr-dB", "500"), "--snr-dB = 500")
+    assert_one_line_error(run("diagnose", "--rate-Hz", "5e4", "--speed-Hz", "20"), "--signal: required")
+
+
+def test_readme_validation_tables_are_the_pinned_runs():
+    """The README's validation and mismatch tables are those of the runs pinned in
+    tests/reference_data/diagnosis_validation.json (written by `invoke diagnosis-validation`,
+    recomputed by tests/test_bench_inference.py)."""
+    import json
+    from pathlib import Path
+    root = Path(__file__).resolve().parent
+    runs = json.loads((root / "reference_data" / "diagnosis_validation.json").read_text())
+    readme = (root.parent / "README.md").read_text()
+    assert inference.summary_markdown(runs) in readme
+    assert inference.mismatch_markdown(runs) in readme
+
+
+def test_records_of_one_operating_point_share_a_library(thesis):
+    assert inference.library_speed(thesis, 20.13) == 20.0 == inference.library_speed(thesis, 19.81)
+    assert inference.library_speed(thesis, 25.37) == 25.4

@@ -7,8 +7,10 @@ nonlinear ecological systems", Nature 466), its Gaussian replaced by the posteri
 a Gaussian of unknown mean and covariance, so that a few draws per node are not over-confident:
 
 * At node k of a hypothesis (D draws, features F, mean m_k, sample covariance S_k), the covariance
-  has a normal-inverse-Wishart prior centred on the hypothesis' pooled within-node covariance S_0
-  (nu_0 = 2p degrees of freedom: p - 1 pseudo-draws); the predictive of a new record's features is
+  has a normal-inverse-Wishart prior centred on S_0, the hypothesis' pooled within-node
+  covariance S_h (n_h degrees of freedom) with p pseudo-degrees of freedom of the library's
+  pooled one, (n_h S_h + p S_all) / (n_h + p) (``prior_scales``), worth nu_0 = 2p degrees of
+  freedom (p - 1 pseudo-draws); the predictive of a new record's features is
   the Student t with nu = p + D + 1 degrees of freedom, location m_k and scale
   c Lambda_k (D + 1) / (D nu), Lambda_k = (p - 1) S_0 + (D - 1) S_k (Murphy 2007, "Conjugate
   Bayesian analysis of the Gaussian distribution", eq. 258; Gelman et al. 2013, Bayesian Data
@@ -65,20 +67,31 @@ def _node_predictive(f, S0, inflation=1.0):
     return m, inflation * ((p - 1) * S0 + r.T @ r) * (D + 1) / (D * nu) + 1e-12 * np.eye(p), float(nu)
 
 
-def _pooled(f):
-    """The pooled within-node covariance of a hypothesis' draws f (K, D, p)."""
+def _scatter(f):
+    """(within-node scatter matrix, its degrees of freedom) of a hypothesis' draws f (K, D, p)."""
     r = f - f.mean(axis=1, keepdims=True)
-    return np.einsum("kdi,kdj->ij", r, r) / (f.shape[0] * (f.shape[1] - 1))
+    return np.einsum("kdi,kdj->ij", r, r), f.shape[0] * (f.shape[1] - 1)
+
+
+def prior_scales(feats):
+    """Per hypothesis S_0: its pooled within-node covariance, with p pseudo-degrees of freedom
+    of the library's pooled one, (n_h S_h + p S_all) / (n_h + p) (module doc; a hypothesis of
+    few draws takes the library's)."""
+    parts = [_scatter(f) for f in feats]
+    p = feats[0].shape[2]
+    S_all = sum(a for a, _ in parts) / sum(n for _, n in parts)
+    return [(a + p * S_all) / (n + p) for a, n in parts]
 
 
 def predictive(lib, inflation=None):
     """Per hypothesis (location (K, p), scale (K, p, p), dof (K,)): the Student-t predictive of
-    each node (module doc), the scales times ``inflation`` (default: the library's, ``calibrate``)."""
-    c = lib.get("inflation", 1.0) if inflation is None else inflation
+    each node (module doc), the scales times ``inflation`` (a number; default: the library's
+    per-node inflations, ``calibrate``, or 1)."""
     out = []
-    for f in lib["features"]:
-        S0 = _pooled(f)
-        nodes = [_node_predictive(f[k], S0, c) for k in range(f.shape[0])]
+    for h, (f, S0) in enumerate(zip(lib["features"], prior_scales(lib["features"]))):
+        c = np.full(f.shape[0], inflation) if inflation is not None else np.asarray(
+            lib["inflation"][h] if "inflation" in lib else np.ones(f.shape[0]), dtype=float)
+        nodes = [_node_predictive(f[k], S0, c[k]) for k in range(f.shape[0])]
         out.append(tuple(np.array(a) for a in zip(*nodes)))
     return out
 
@@ -108,37 +121,36 @@ INFLATIONS = tuple(float(v) for v in np.geomspace(0.5, 8.0, 25))
 
 
 def calibrate(lib, mass=0.9):
-    """(inflation, leave-one-out coverage): the smallest of INFLATIONS at which the ``mass``
-    interval of each faulty hypothesis, computed without one of its draws (that node's
-    predictive from the other D - 1), holds the draw's severity for at least ``mass`` of the
-    library's draws (the coverage property of Prangle, Blum, Popovic & Sisson 2014, "Diagnostic
-    tools for approximate Bayesian computation using the coverage property", Aust. N. Z. J. Stat.
-    56, applied to the library's own draws; no held-out record is used)."""
-    inside = np.zeros(len(INFLATIONS))
-    count = 0
-    for h, f in enumerate(lib["features"]):
+    """(per hypothesis the inflation of each node, leave-one-out coverage): the smallest of
+    INFLATIONS at which the ``mass`` interval of each faulty hypothesis, computed without one of
+    its draws (that node's predictive from the other D - 1), holds the draw's severity for at
+    least ``mass`` of the library's faulty draws (the coverage property of Prangle, Blum, Popovic
+    & Sisson 2014, "Diagnostic tools for approximate Bayesian computation using the coverage
+    property", Aust. N. Z. J. Stat. 56, applied to the library's own draws; no held-out record
+    is used), one inflation for every node."""
+    inside, count = np.zeros(len(INFLATIONS)), 0
+    pred = predictive(lib, 1.0)
+    for h, (f, S0) in enumerate(zip(lib["features"], prior_scales(lib["features"]))):
         kind = lib["kinds"][h]
         if kind == "healthy":
             continue
-        S0 = _pooled(f)
-        base = predictive({"features": [f]}, 1.0)[0]
         K, D, p = f.shape
+        base = pred[h]
         for k in range(K):
             for d in range(D):
-                y = f[k, d]
                 loc, scale, nu = (a.copy() for a in base)
                 loc[k], scale[k], nu[k] = _node_predictive(np.delete(f[k], d, axis=0), S0)
                 grid, gl, gs, gn = surrogate(lib["nodes"][h], loc, scale, nu, kind)
-                maha, logdet = _quadratic(y, gl, gs)
+                maha, logdet = _quadratic(f[k, d], gl, gs)
                 for i, c in enumerate(INFLATIONS):
                     logL = _log_t_of(maha / c, logdet + p * math.log(c), gn, p)
                     w = np.exp(logL - logL.max())
                     lo, hi = interval(grid, w / w.sum(), mass)
                     inside[i] += lo <= lib["nodes"][h][k] <= hi
                 count += 1
-    coverage = inside / max(count, 1)
-    i = next((i for i, v in enumerate(coverage) if v >= mass), len(INFLATIONS) - 1)
-    return INFLATIONS[i], float(coverage[i])
+    share = inside / max(count, 1)
+    i = next((i for i, v in enumerate(share) if v >= mass), len(INFLATIONS) - 1)
+    return [[INFLATIONS[i]] * f.shape[0] for f in lib["features"]], float(share[i])
 
 
 def prepare(lib):
@@ -243,6 +255,16 @@ def window_of(study, x, rate_Hz, speed_Hz, window_s=None):
     return window
 
 
+def library_speed(study, speed_Hz):
+    """The driving speed the library is built about: the study's dynamics.input_speed_Hz when
+    speed_Hz is within its tolerance (SPEED_TOLERANCE), else speed_Hz to 3 significant digits
+    (within the tolerance too), so that records of one operating point share a library."""
+    nominal = study["dynamics.input_speed_Hz"]
+    if abs(speed_Hz / nominal - 1) <= lib_mod.SPEED_TOLERANCE:
+        return float(nominal)
+    return float(f"{speed_Hz:.3g}")
+
+
 def _check_snr(snr):
     if isinstance(snr, bool) or not isinstance(snr, (int, float)) or not -20 <= snr <= 200:
         raise StudyError(f"--snr-dB = {snr!r}: must be a number in [-20, 200] dB", value=snr)
@@ -261,7 +283,7 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tac
     window = window_of(study, x, rate_Hz, speed_Hz, window_s)
     part = lib_mod.first(x, rate_Hz, window)
     y = lib_mod.features(part, rate_Hz, study, speed_Hz)
-    base = study.with_values({"dynamics.input_speed_Hz": float(speed_Hz)})
+    base = study.with_values({"dynamics.input_speed_Hz": library_speed(study, speed_Hz)})
     lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
                                       progress=progress, cache=cache, crack_nodes=crack_nodes)
     return result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz))
@@ -281,7 +303,8 @@ def result(lib, info, y, snr, window, snr_driving=None):
             "hypotheses": hyps, "posterior": post, "drivers": drivers(lib, y, pred) if "healthy" in lib["kinds"] else [],
             "indistinguishable": near, "notes": notes, "snr_dB": float(snr), "snr_driving_dB": snr_driving,
             "window_s": window, "draws": info["draws"],
-            "calibration": {"inflation": lib.get("inflation", 1.0), "loo_coverage90": lib.get("loo_coverage90")},
+            "calibration": {"inflation": dict(zip(lib["names"], lib.get("inflation", ()))),
+                            "loo_coverage90": lib.get("loo_coverage90")},
             "method": "Bayesian synthetic likelihood (Price et al. 2018): a Student-t predictive per severity node, "
                       "interpolated in severity, its scale inflated to 90 % leave-one-out coverage of the library "
                       "(Prangle et al. 2014); uniform priors",
@@ -388,14 +411,21 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
             "mismatch": mismatch, "seeds": {"first": seeds[0], "last": seeds[-1], "library_below": lib_mod.HELD_OUT_SEEDS},
             "snr_dB": float(snr), "snr_bin_dB": list(lib_mod.snr_bin(snr)), "window_s": window,
             "cases": [{"truth": t, "values": v} for t, v in cases], "library": info,
-            "calibration": {"inflation": lib["inflation"], "loo_coverage90": lib["loo_coverage90"]},
+            "calibration": {"inflation": dict(zip(lib["names"], lib["inflation"])),
+                            "loo_coverage90": lib["loo_coverage90"]},
             "cpu_s": time.process_time() - start}
+
+
+def _span(inflation):
+    """'lo–hi' of the per-node inflations {hypothesis: [c]}."""
+    values = [c for cs in inflation.values() for c in cs]
+    return f"{min(values):.2f}–{max(values):.2f}"
 
 
 def summary_markdown(runs):
     """The README's validation table of {label: ``validate`` result}: one row per run."""
     lines = ["| study (held-out records) | fault type right | crack MAE | pitting level MAE | 90 % interval holds the truth "
-             "| library: records, CPU; inflation c |", "|---|---|---|---|---|---|"]
+             "| library: records, CPU; inflations c |", "|---|---|---|---|---|---|"]
     for label, v in runs.items():
         crack, pit = v["severity_mae"].get("crack"), v["severity_mae"].get("pitting")
         cov = v["coverage90_by_kind"]
@@ -403,7 +433,7 @@ def summary_markdown(runs):
                      + (f"{crack['value']:.3f} mm ({crack['percent_of_max']:.2f} % of q_max)" if crack else "–") + " | "
                      + (f"{pit['value']:.2f}" if pit else "–") + " | "
                      + ", ".join(f"{kind} {100 * c:.1f} %" for kind, c in cov.items())
-                     + f" | {v['library']['draws']}, {v['library']['cpu_s']:.0f} s; {v['calibration']['inflation']:.2f} |")
+                     + f" | {v['library']['draws']}, {v['library']['cpu_s']:.0f} s; " + _span(v['calibration']['inflation']) + " |")
     return "\n".join(lines) + "\n"
 
 
