@@ -35,10 +35,10 @@ def test_a_cached_diagnosis_takes_seconds(thesis):
     from gearfault.analysis import diagnosis_library as library
     st, speed = library.nuisance(thesis.with_values({"fault.crack_mm": 1.6}), 50000.0, (18.0, 22.0),
                                  library.HELD_OUT_SEEDS + 99)
-    y, rate = library.record(st, 0.1)
-    inference.infer(thesis, y, rate, speed, 20.0)                  # builds or reads the library
+    y, _ = library.record(st, 0.1)                                 # at measurement.sample_rate_Hz = 50 kHz
+    inference.infer(thesis, y, 50000.0, speed, 20.0)               # builds or reads the library
     start = time.process_time()
-    out = inference.infer(thesis, y, rate, speed, 20.0)
+    out = inference.infer(thesis, y, 50000.0, speed, 20.0)
     cpu = time.process_time() - start
     print(f"cached diagnosis: {cpu:.2f} s CPU; library {out['library']}")
     assert out["library"]["cached"] and out["most_probable"] == "crack (pinion)"

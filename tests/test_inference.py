@@ -86,6 +86,8 @@ def test_held_out_records_are_recognised_with_the_true_crack_inside_the_interval
         assert (out["probability_healthy"] > 0.5) == (truth == "healthy")
         sev = out["hypotheses"]["crack (pinion)"]["severity"]
         assert sum(sev["density"]) == pytest.approx(1.0)
+        match = thesis.with_values(out["hypotheses"][truth]["best_match"])          # a study that re-simulates it
+        assert (match["fault.crack_mm"] > 0) == (truth != "healthy") and match["fault.pitting"] == "none"
         if truth != "healthy":           # two records: each inside its 99 % interval (not both in the 90 %: 19 % miss)
             lo, hi = inference.interval(np.array(sev["grid"]), np.array(sev["density"]), 0.99)
             assert lo <= 1.6 <= hi and np.subtract(*sev["interval90"][::-1]) < 0.15 * q

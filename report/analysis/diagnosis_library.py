@@ -48,6 +48,10 @@ FEATURES = ("fm4", "na4", "m6a", "energy_ratio", "sideband_level_factor", "resid
 HELD_OUT_SEEDS = 2 ** 40
 
 
+#: the fault keys of the healthy pair: the library's base (a study's own fault is not assumed)
+HEALTHY = {"fault.crack_mm": 0.0, "fault.crack_percent": 0.0, "fault.pitting": "none"}
+
+
 def snr_bin(snr):
     """(low, high) dB of the SNR bin holding snr: SNR_BIN wide, centred on a multiple of it."""
     centre = SNR_BIN * round(snr / SNR_BIN)
@@ -214,9 +218,11 @@ def _load(path):
 def load_or_build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, seed=0, selected=None, progress=None,
                   cache=True, crack_nodes=CRACK_NODES):
     """(library, {"path", "cached", "draws", "cpu_s"}): the cached library of these settings, or
-    a new one built (``build``) and cached; ``cache=False`` builds without reading or writing."""
+    a new one built (``build``) and cached; ``cache=False`` builds without reading or writing. The
+    study's own fault keys are reset to HEALTHY first."""
     if not isinstance(draws, int) or isinstance(draws, bool) or not 3 <= draws <= 1000:
         raise StudyError(f"draws = {draws!r}: must be an integer in [3, 1000] (records per severity node)", value=draws)
+    study = study.with_values(HEALTHY)
     path = cache_path(cache_key(study, rate_Hz, window_s, snr, draws, healthy_draws, seed, selected, crack_nodes))
     if cache and path.exists():
         try:

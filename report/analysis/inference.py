@@ -197,7 +197,7 @@ def posterior(lib, y, pred=None):
         top = logL.max()
         w = np.exp(logL - top)
         log_ev[name] = float(top + math.log(w.mean()))
-        entry = {"kind": kind, "member": member, "severity": None, "best_match": {}}
+        entry = {"kind": kind, "member": member, "severity": None}
         if kind != "healthy":
             density = w / w.sum()
             i = int(np.argmax(density))
@@ -207,7 +207,9 @@ def posterior(lib, y, pred=None):
                                  "density": density.tolist(), "estimate": estimate,
                                  "interval90": interval(grid, density)}
             value = lib_mod.PITTING_LEVELS[int(round(estimate)) - 1] if kind == "pitting" else round(estimate, 4)
-            entry["best_match"] = {"fault.gear": member, key: value}
+            entry["best_match"] = {**lib_mod.HEALTHY, "fault.gear": member, key: value}
+        else:
+            entry["best_match"] = dict(lib_mod.HEALTHY)
         out[name] = entry
     top = max(log_ev.values())
     total = sum(math.exp(v - top) for v in log_ev.values())
@@ -350,6 +352,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     _check_snr(snr)
     if isinstance(records, bool) or not isinstance(records, int) or not 1 <= records <= 100000:
         raise StudyError(f"--records = {records!r}: must be an integer in [1, 100000]", value=records)
+    study = study.with_values(lib_mod.HEALTHY)
     speed = study["dynamics.input_speed_Hz"]
     window = window_s or 2.0 / min(f for f, _ in lib_mod.members(study, speed).values())
     lib, info = lib_mod.load_or_build(study, rate_Hz, window, snr, draws, healthy_draws, seed=0, progress=progress,
