@@ -118,3 +118,5 @@ def test_readme_validation_tables_are_the_pinned_runs():
 def test_records_of_one_operating_point_share_a_library(thesis):
     assert inference.library_speed(thesis, 20.13) == 20.0 == inference.library_speed(thesis, 19.81)
     assert inference.library_speed(thesis, 25.37) == 25.4
+    x = np.zeros(50000)                       # 1 s: the window is two revolutions of the library's gear speed
+    assert inference.window_of(thesis, x, 50000.0, inference.library_speed(thesis, 20.13)) == 0.1

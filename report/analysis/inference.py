@@ -248,8 +248,9 @@ NOTES = ("The tooth is not identified: the indicators are phase-free (a once-per
 
 
 def window_of(study, x, rate_Hz, speed_Hz, window_s=None):
-    """The analysed window (s): window_s or two revolutions of the slower member, at most the record;
-    StudyError below one revolution of the slower member."""
+    """The analysed window (s): window_s or two revolutions of the slower member at speed_Hz (the
+    library's: ``library_speed``), at most the record; StudyError below one revolution of the
+    slower member."""
     slow = min(f for f, _ in lib_mod.members(study, speed_Hz).values())
     window = min(x.size / rate_Hz, window_s or 2.0 / slow)
     if window * slow < 1:
@@ -282,10 +283,11 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tac
     lower bound). ``tacho`` is accepted for the signal-input path and not used here (notes)."""
     _check_snr(snr)
     x = np.asarray(x, dtype=float).ravel()
-    window = window_of(study, x, rate_Hz, speed_Hz, window_s)
+    speed_lib = library_speed(study, speed_Hz)
+    window = window_of(study, x, rate_Hz, speed_lib, window_s)
     part = lib_mod.first(x, rate_Hz, window)
     y = lib_mod.features(part, rate_Hz, study, speed_Hz)
-    base = study.with_values({"dynamics.input_speed_Hz": library_speed(study, speed_Hz)})
+    base = study.with_values({"dynamics.input_speed_Hz": speed_lib})
     lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
                                       progress=progress, cache=cache, crack_nodes=crack_nodes)
     return result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz))
