@@ -512,8 +512,10 @@ def _diagnose(args, st):
         print(f"{name:<24}" + "".join(f"{v[name]:>16.6g}" for v in r["members"].values()))
     if "inference" in r:
         inf = r["inference"]
-        print(f"inference: {inf['method']}; {inf['draws']} simulated records per hypothesis, noise {inf['snr_dB']:g} dB, "
-              f"first {inf['window_s']:.4g} s")
+        lib = inf["library"]
+        origin = "cached" if lib["cached"] else f"built in {lib['cpu_s']:.0f} s CPU"
+        print(f"inference: {inf['method']}; a library of {lib['draws']} simulated records ({origin}), "
+              f"noise {inf['snr_dB']:g} dB, first {inf['window_s']:.4g} s")
         for name, p in sorted(inf["posterior"].items(), key=lambda kv: -kv[1]):
             sev = inf["hypotheses"][name]["severity"]
             shown = (f"   {sev['label']}: {sev['estimate']:.3g} {sev['unit']}, 90 % interval "
