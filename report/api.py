@@ -484,7 +484,7 @@ def response_figure(result, path):
         raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
 
 
-def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=12):
+def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=12, progress=None):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -494,7 +494,7 @@ def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=1
     factor; ``signals``: its average, regular, residual and difference signals (Q samples per
     revolution). With ``snr_dB`` (the record's SNR), ``inference``: the posterior over the fault
     hypotheses and their severity posteriors of analysis.inference (a library of ``draws`` simulated
-    records per severity node, cached)."""
+    records per severity node, cached; ``progress`` gets a line per node while it is built)."""
     from gearfault.engine import condition, recording
     low, high = KEYS["dynamics.input_speed_Hz"].low, KEYS["dynamics.input_speed_Hz"].high
     for name, value, lo, hi in (("--rate-Hz", rate_Hz, 1.0, 1e9), ("--speed-Hz", speed_Hz, low, high)):
@@ -516,5 +516,5 @@ def diagnose(study, signal, rate_Hz, speed_Hz, column=None, snr_dB=None, draws=1
            "duration_s": x.size / rate_Hz, "members": members, "signals": parts}
     if snr_dB is not None:
         from gearfault.analysis import inference
-        out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws)
+        out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, progress=progress)
     return out

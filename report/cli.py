@@ -499,7 +499,8 @@ def _diagnose(args, st):
     for flag, value in (("--signal", args.signal), ("--rate-Hz", args.rate_hz), ("--speed-Hz", args.speed_hz)):
         if value is None:
             raise StudyError(f"{flag}: required (or --validate, without a record)")
-    r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db)
+    r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db,
+                     progress=lambda m: print(m, file=sys.stderr, flush=True))
     r.pop("signals")
     if args.json:
         _print_json({"study": st.label, "signal": args.signal, **r})

@@ -280,7 +280,7 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tac
     diagnosis interface: "most_probable", "probability_healthy", "hypotheses", "drivers",
     "indistinguishable", "notes", "snr_dB", "window_s", "method", "library"; "posterior":
     {name: probability}; "snr_driving_dB": ``snr_dB`` of the record about the driving member, a
-    lower bound). ``tacho`` is accepted for the signal-input path and not used here (notes)."""
+    lower bound; None without noise). ``tacho`` is accepted for the signal-input path and not used here (notes)."""
     _check_snr(snr)
     x = np.asarray(x, dtype=float).ravel()
     speed_lib = library_speed(study, speed_Hz)
@@ -305,7 +305,8 @@ def result(lib, info, y, snr, window, snr_driving=None):
                      f"{INDISTINCT:g} of the most probable; the record cannot tell them apart")
     return {"most_probable": max(post, key=post.get), "probability_healthy": post.get("healthy", 0.0),
             "hypotheses": hyps, "posterior": post, "drivers": drivers(lib, y, pred) if "healthy" in lib["kinds"] else [],
-            "indistinguishable": near, "notes": notes, "snr_dB": float(snr), "snr_driving_dB": snr_driving,
+            "indistinguishable": near, "notes": notes, "snr_dB": float(snr),
+            "snr_driving_dB": snr_driving if snr_driving is not None and math.isfinite(snr_driving) else None,
             "window_s": window, "draws": info["draws"],
             "calibration": {"inflation": dict(zip(lib["names"], lib.get("inflation", ()))),
                             "loo_coverage90": lib.get("loo_coverage90")},
