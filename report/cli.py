@@ -538,7 +538,8 @@ def _validate(args, st):
         return
     print(f"study: {st.label}   {v['records']} held-out records at {v['snr_dB']:g} dB (bin {v['snr_bin_dB']}), "
           f"library {v['library']['draws']} records ({'cached' if v['library']['cached'] else 'built'})")
-    print(f"fault type accuracy {v['accuracy']:.3f}; 90 % interval coverage {v['coverage90']:.3f}")
+    coverage = "no faulty record" if v["coverage90"] is None else f"{v['coverage90']:.3f}"
+    print(f"fault type accuracy {v['accuracy']:.3f}; 90 % interval coverage {coverage}")
     width = max(len(n) for n in v["labels"]) + 2
     print(f"{'truth / most probable':<{width}}" + "".join(f"{n:>{width}}" for n in v["labels"]))
     for name, row in zip(v["labels"], v["confusion"]):

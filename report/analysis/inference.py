@@ -29,6 +29,7 @@ a Gaussian of unknown mean and covariance, so that a few draws per node are not 
 * Drivers: each feature's z-score against the healthy node's location and scale.
 """
 import math
+import time
 
 import numpy as np
 
@@ -346,11 +347,12 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     ``cases``, default ``acceptance_cases``; SNR drawn in snr's bin): {"records", "labels",
     "confusion" (rows: truth, columns: most probable, in "labels" order), "accuracy",
     "severity_mae": {kind: {"value", "unit", "percent_of_max", "records"}}, "coverage90" (share
-    of the faulty records whose true hypothesis' 90 % interval holds the true severity),
-    "coverage90_by_kind", "mismatch": [{"option", "value", "truth", "most_probable",
-    "probability_truth", "estimate", "covered"}] (``mismatch_records`` records per MISMATCH option
-    of the crack case), "seeds", "snr_dB", "library", "cpu_s"}."""
-    import time
+    of the faulty records whose true hypothesis' 90 % interval holds the true severity; None
+    without one),
+    "coverage90_by_kind", "mismatch": [{"option" ("key = value"), "truth", "true_severity",
+    "most_probable", "probability_truth", "estimate", "interval90", "covered"}] (``mismatch_records``
+    records per MISMATCH option of the crack case), "seeds", "snr_dB", "snr_bin_dB", "window_s",
+    "cases", "library", "calibration", "cpu_s"}."""
     start = time.process_time()
     _check_snr(snr)
     if isinstance(records, bool) or not isinstance(records, int) or not 1 <= records <= 100000:
@@ -369,7 +371,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     seeds = []
 
     def judge(values, truth, s):
-        f, measured = held_out(study, values, rate_Hz, window, snr, s)
+        f, _ = held_out(study, values, rate_Hz, window, snr, s)
         hyps, _ = posterior(lib, f, pred)
         best = max(hyps, key=lambda n: hyps[n]["probability"])
         kind = hyps[truth]["kind"]
@@ -412,7 +414,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     every = covered["crack"] + covered["pitting"]
     return {"records": records, "labels": labels, "confusion": confusion.tolist(),
             "accuracy": float(np.trace(confusion) / records), "severity_mae": mae,
-            "coverage90": float(np.mean(every)) if every else float("nan"),
+            "coverage90": float(np.mean(every)) if every else None,
             "coverage90_by_kind": {k: float(np.mean(v)) for k, v in covered.items() if v},
             "mismatch": mismatch, "seeds": {"first": seeds[0], "last": seeds[-1], "library_below": lib_mod.HELD_OUT_SEEDS},
             "snr_dB": float(snr), "snr_bin_dB": list(lib_mod.snr_bin(snr)), "window_s": window,
