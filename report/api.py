@@ -415,8 +415,8 @@ def _write_svg(path, svg):
         raise StudyError(f"--figure = {path}: cannot be written ({err.strerror or err})") from None
 
 
-def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, draws=10, tacho=None,
-             tacho_column=None, tacho_member=None, report=None, progress=None):
+def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, draws=12, tacho=None,
+             tacho_column=None, tacho_member=None, report=None, validate=None, progress=None):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -429,11 +429,14 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     signal's file) of ``tacho_member`` (default the driving member); the record is order-tracked
     (condition.OrderTracker) and ``speed_Hz``, optional then, the tacho's mean (a stated one must
     agree within TACHO_SPEED_TOLERANCE). With ``snr_dB`` (the record's SNR), ``inference``: the
-    posterior over the fault hypotheses of analysis.inference (a library of ``draws`` simulated
-    records per hypothesis). ``report``: a folder to write the diagnosis report into
+    posterior over the fault hypotheses and their severity posteriors of analysis.inference (a
+    library of ``draws`` simulated records per severity node, cached), on the order-tracked record
+    when there is a tacho; ``validate`` (a number of records, with ``snr_dB``): also
+    ``validation``, analysis.inference.validate on that many held-out simulated records at the
+    record's rate and SNR. ``report``: a folder to write the diagnosis report into
     (document.diagnosis_report, HTML and PDF; with an inference, beside the record its most
-    probable hypothesis' best match simulated at the record's rate), checked before any work;
-    ``progress(message)`` reports its steps."""
+    probable hypothesis' best match simulated at the record's rate; with a validation, its
+    figures), checked before any work; ``progress(message)`` reports its steps."""
     from gearfault.engine import condition, recording
     if report is not None:
         from gearfault.document import diagnosis_report
@@ -482,8 +485,15 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
                         "period_change_max": float(condition.period_change(tracker.times).max())}
     if snr_dB is not None:
         from gearfault.analysis import inference
-        more = {} if tracker is None else {"tacho": pulses}
-        out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, **more)
+        tracked = None if tracker is None else {m: (tracker, teeth[member] / z) for m, z in teeth.items()}
+        out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, tracked=tracked,
+                                           progress=progress)
+        if validate is not None:
+            at = study.with_values({"dynamics.input_speed_Hz": inference.library_speed(study, speed_Hz)})
+            out["validation"] = inference.validate(at, records=validate, snr=snr_dB, rate_Hz=rate_Hz,
+                                                   window_s=out["inference"]["window_s"], draws=draws, progress=progress)
+    elif validate is not None:
+        raise StudyError(f"validate = {validate!r}: needs snr_dB (--snr-dB), the SNR of the records to validate on")
     if report is not None:
         simulated = _best_match(study, out) if "inference" in out else None
         source = os.fspath(signal) if _is_file(signal) else "(array)"

@@ -9,7 +9,8 @@
     gearfault report [--study ...] [--set ...] [--out DIR] [--format html,pdf] [--no-cache]
     gearfault sweep SPEC.toml --out DIR [--workers N | --scheduler ADDRESS]; gearfault sweep --summary DIR
     gearfault diagnose --signal FILE --rate-Hz R (--speed-Hz S | --tacho FILE[:COLUMN]) [--study ...] [--column NAME]
-                       [--snr-dB DB] [--report DIR] [--json]
+                       [--snr-dB DB [--validate [--records N]]] [--report DIR] [--json]
+    gearfault diagnose --validate [--study ...] [--records N] [--snr-dB DB] [--json]
     gearfault keys [--json | --markdown]                  the study keys: unit, allowed, default, meaning
     gearfault init [PATH] [--from STUDY]                  a commented starter study
     gearfault --version
@@ -136,8 +137,8 @@ def _parser():
                                                                    "path, e.g. thesis; not its reference values)")
     g = sub.add_parser("diagnose", help="condition indicators of a vibration record (synchronous average per member)")
     _common(g)
-    g.add_argument("--signal", required=True, metavar="FILE", help="record: .csv, .txt, .npz, .mat, .wav or .parquet")
-    g.add_argument("--rate-Hz", dest="rate_hz", type=float, required=True, metavar="R", help="sampling rate (Hz)")
+    g.add_argument("--signal", metavar="FILE", help="record: .csv, .txt, .npz, .mat, .wav or .parquet")
+    g.add_argument("--rate-Hz", dest="rate_hz", type=float, metavar="R", help="sampling rate (Hz)")
     g.add_argument("--speed-Hz", dest="speed_hz", type=float, metavar="S",
                    help="rotation frequency of the driving member (Hz), constant; with --tacho optional (its mean)")
     g.add_argument("--column", metavar="NAME", help="the channel of a file with several (name or index)")
@@ -150,6 +151,10 @@ def _parser():
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
     g.add_argument("--report", metavar="DIR", help="also write the diagnosis report (HTML, PDF, JSON) into DIR: new, "
                                                    "empty or an earlier gearfault report (replaced when it succeeds)")
+    g.add_argument("--validate", action="store_true", help="validate the inference on held-out simulated records of "
+                                                           "the study (--records, --snr-dB, default 20); with a "
+                                                           "record: beside its diagnosis (and in its report)")
+    g.add_argument("--records", type=int, default=30, metavar="N", help="--validate: held-out records (default 30)")
     g.add_argument("--json", action="store_true", help="print one JSON object")
     k = sub.add_parser("keys", help="the study keys: unit, allowed range, default and meaning")
     k.add_argument("--json", action="store_true", help="print one JSON object")
@@ -497,10 +502,17 @@ def _stability(args, st):
 
 def _diagnose(args, st):
     from gearfault import api
+    if args.validate and args.signal is None:
+        _validate(args, st)
+        return
+    for flag, value in (("--signal", args.signal), ("--rate-Hz", args.rate_hz)):
+        if value is None:
+            raise StudyError(f"{flag}: required (or --validate, without a record)")
     tacho, tacho_column = _tacho_source(args.tacho, args.tacho_column)
     r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db, tacho=tacho,
                      tacho_column=tacho_column, tacho_member=args.tacho_member, report=args.report,
-                     progress=lambda msg: print(f"[report] {msg}", file=sys.stderr, flush=True))
+                     validate=args.records if args.validate else None,
+                     progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     r.pop("signals")
     if args.json:
         _print_json({"study": st.label, "signal": args.signal, **r})
@@ -519,10 +531,50 @@ def _diagnose(args, st):
         print(f"report: {r['report']}")
     if "inference" in r:
         inf = r["inference"]
-        print(f"inference: {inf['method']}; {inf['draws']} simulated records per hypothesis, noise {inf['snr_dB']:g} dB, "
-              f"first {inf['window_s']:.4g} s")
+        lib = inf["library"]
+        origin = "cached" if lib["cached"] else f"built in {lib['cpu_s']:.0f} s CPU"
+        print(f"inference: {inf['method']}; a library of {lib['draws']} simulated records ({origin}), "
+              f"noise {inf['snr_dB']:g} dB, first {inf['window_s']:.4g} s")
         for name, p in sorted(inf["posterior"].items(), key=lambda kv: -kv[1]):
-            print(f"  {name:<22}{p:10.4f}")
+            sev = inf["hypotheses"][name]["severity"]
+            shown = (f"   {sev['label']}: {sev['estimate']:.3g} {sev['unit']}, 90 % interval "
+                     f"[{sev['interval90'][0]:.3g}, {sev['interval90'][1]:.3g}]") if sev else ""
+            print(f"  {name:<22}{p:10.4f}{shown}")
+        print("  drivers (z against the healthy model): " + ", ".join(
+            f"{d['feature']} ({d['member']}) {d['z']:+.1f}" for d in inf["drivers"][:4]))
+        for note in inf["notes"]:
+            print(f"  note: {note}")
+    if "validation" in r:
+        _print_validation(r["validation"])
+
+
+def _validate(args, st):
+    from gearfault.analysis import inference
+    snr = 20.0 if args.snr_db is None else args.snr_db
+    v = inference.validate(st, records=args.records, snr=snr, rate_Hz=args.rate_hz or 50000.0,
+                           progress=lambda m: print(m, file=sys.stderr, flush=True))
+    if args.json:
+        _print_json({"study": st.label, **v})
+        return
+    print(f"study: {st.label}")
+    _print_validation(v)
+
+
+def _print_validation(v):
+    print(f"validation: {v['records']} held-out records at {v['snr_dB']:g} dB (bin {v['snr_bin_dB']}), "
+          f"library {v['library']['draws']} records ({'cached' if v['library']['cached'] else 'built'})")
+    coverage = "no faulty record" if v["coverage90"] is None else f"{v['coverage90']:.3f}"
+    print(f"fault type accuracy {v['accuracy']:.3f}; 90 % interval coverage {coverage}")
+    width = max(len(n) for n in v["labels"]) + 2
+    print(f"{'truth / most probable':<{width}}" + "".join(f"{n:>{width}}" for n in v["labels"]))
+    for name, row in zip(v["labels"], v["confusion"]):
+        if any(row):
+            print(f"{name:<{width}}" + "".join(f"{c:>{width}}" for c in row))
+    for kind, e in v["severity_mae"].items():
+        print(f"severity MAE ({kind}): {e['value']:.3g} {e['unit']} = {e['percent_of_max']:.3g} % of {e['max_label']}")
+    for m in v["mismatch"]:
+        print(f"mismatch {m['option']}: {m['most_probable']} (p(truth) {m['probability_truth']:.3f}), "
+              f"estimate {m['estimate']:.3g}, covered {m['covered']}")
 
 
 def _tacho_source(tacho, column):

@@ -1,44 +1,59 @@
-"""A first inference of the fault from a record's condition indicators: a small library of
-simulated records per hypothesis (healthy; a crack of the study's faulty member at 10, 30, 50,
-70 % of fault.crack_max; the pitting presets) with nuisance draws, and the posterior over the
-hypotheses from a Gaussian synthetic likelihood (Wood 2010, "Statistical inference for noisy
-nonlinear ecological systems", Nature 466: the features of each hypothesis' simulations taken as
-Gaussian, with their sample mean and covariance).
+"""Inference of the fault and its severity from a record's condition indicators, on the study's
+severity library (analysis.diagnosis_library), and its validation on held-out records.
 
-* Nuisance draws (per simulated record): driving speed x U(0.99, 1.01) (each record analysed at
-  its own speed: the speed is measured, the operating point is not controlled), driving torque x
-  U(0.9, 1.1), white noise at the record's SNR (stated by the user: a record shorter than the
-  pair's hunting period cannot separate the members' unaveraged parts from noise), its own seed; the
-  measurement chain resamples to the record's rate.
-* Features: log FM4, log NA4 and log energy ratio of both members' synchronous averages, from the
-  first ``window_s`` of the record (the library's records have that length, so the averages are of
-  as many revolutions).
-* Covariance: the sample covariance shrunk halfway to its diagonal (a fixed shrinkage, as in
-  Ledoit & Wolf 2004, "A well-conditioned estimator for large-dimensional covariance matrices",
-  J. Multivar. Anal. 88: the few draws per hypothesis do not determine a full covariance).
-  Prior: uniform over the hypotheses.
+Method: Bayesian synthetic likelihood (Price, Drovandi, Lee & Nott 2018, "Bayesian synthetic
+likelihood", J. Comput. Graph. Stat. 27; after Wood 2010, "Statistical inference for noisy
+nonlinear ecological systems", Nature 466), its Gaussian replaced by the posterior predictive of
+a Gaussian of unknown mean and covariance, so that a few draws per node are not over-confident:
+
+* At node k of a hypothesis (D draws, features F, mean m_k, sample covariance S_k), the covariance
+  has a normal-inverse-Wishart prior centred on S_0, the hypothesis' pooled within-node
+  covariance S_h (n_h degrees of freedom) with p pseudo-degrees of freedom of the library's
+  pooled one, (n_h S_h + p S_all) / (n_h + p) (``prior_scales``), worth nu_0 = 2p degrees of
+  freedom (p - 1 pseudo-draws); the predictive of a new record's features is
+  the Student t with nu = p + D + 1 degrees of freedom, location m_k and scale
+  c Lambda_k (D + 1) / (D nu), Lambda_k = (p - 1) S_0 + (D - 1) S_k (Murphy 2007, "Conjugate
+  Bayesian analysis of the Gaussian distribution", eq. 258; Gelman et al. 2013, Bayesian Data
+  Analysis, 3rd ed., sec. 3.6).
+* Calibration (``calibrate``): the inflation c is the smallest of INFLATIONS at which the 90 %
+  intervals of the library's own draws, each left out of its node, hold the draw's severity in
+  at least 90 % of them (the coverage property: Prangle, Blum, Popovic & Sisson 2014).
+* Surrogate in severity: location and scale interpolated linearly between the nodes onto
+  GRID_POINTS severities (a convex mix of positive-definite scales stays one); uniform prior over
+  the nodes' span; the posterior density on that grid, its MAP estimate and equal-tailed 90 %
+  interval; pitting: its three levels are the grid.
+* Hypotheses: uniform prior; evidence = the likelihood averaged over the severity prior;
+  hypotheses whose evidence is within INDISTINCT of the most probable one's are listed as
+  indistinguishable (a Bayes factor below 3, "not worth more than a bare mention": Kass &
+  Raftery 1995, "Bayes factors", J. Am. Stat. Assoc. 90).
+* Drivers: each feature's z-score against the healthy node's location and scale.
 """
 import math
+import time
 
 import numpy as np
 
-from gearfault.engine import condition, dynamics, signals
+from gearfault.analysis import diagnosis_library as lib_mod
+from gearfault.engine import condition
 from gearfault.engine.keys import StudyError
 
-HYPOTHESES = (("healthy", {}),
-              *((f"crack {p} %", {"fault.crack_percent": float(p), "fault.crack_mm": 0.0}) for p in (10, 30, 50, 70)),
-              *((f"pitting {lvl}", {"fault.pitting": lvl}) for lvl in ("slight", "moderate", "severe")))
-FEATURES = ("fm4", "na4", "energy_ratio")
-SPEED_TOLERANCE, LOAD_TOLERANCE = 0.01, 0.10
-SHRINKAGE = 0.5
+GRID_POINTS = 141
+INDISTINCT = 3.0
+#: the options a validation's mismatch study sets on its records (the library assumes the study's)
+MISMATCH = (("model.contact_extent", "extended"), ("model.root", "trochoid"), ("dynamics.friction", "constant"),
+            ("dynamics.contact", "backlash"))
 
 
-def snr_dB(x, rate_Hz, speed_Hz):
+def snr_dB(x, rate_Hz, speed_Hz, tracked=None):
     """SNR (dB) of x about its part synchronous with the driving member: its N revolutions y_r
-    (condition.shaft_angle) and their average a give the noise variance s^2 = sum_r |y_r - a|^2
-    / (Q (N - 1)) (unbiased) and the synchronous power P_s = var(a) - s^2 / N; 10 log10(P_s / s^2)
-    (inf for a single revolution or no noise)."""
-    revolutions, y = condition.shaft_angle(x, rate_Hz, speed_Hz)
+    (condition.shaft_angle, or order-tracked: ``tracked`` as condition.analyse's) and their
+    average a give the noise variance s^2 = sum_r |y_r - a|^2 / (Q (N - 1)) (unbiased) and the
+    synchronous power P_s = var(a) - s^2 / N; 10 log10(P_s / s^2) (inf for a single revolution or
+    no noise)."""
+    if tracked is None:
+        revolutions, y = condition.shaft_angle(x, rate_Hz, speed_Hz)
+    else:
+        revolutions, y = tracked[0].revolutions(tracked[1], None, *tracked[2:])
     if revolutions < 2:
         return math.inf
     a = y.mean(axis=0)
@@ -47,88 +62,410 @@ def snr_dB(x, rate_Hz, speed_Hz):
     return 10 * math.log10(power / noise) if noise > 0 and power > 0 else math.inf
 
 
-def members(study, speed_Hz):
-    """{member: (shaft Hz, teeth)} with the driving member at speed_Hz."""
-    teeth = {"pinion": study["pinion.teeth"], "gear": study["gear.teeth"]}
-    z = teeth[study["pair.driving"]]
-    return {m: (speed_Hz * z / t, t) for m, t in teeth.items()}
+def _node_predictive(f, S0, inflation=1.0):
+    """(location, scale, dof) of the Student-t predictive of one node's draws f (D, p) with the
+    prior scale S0 (module doc), the scale times ``inflation``."""
+    D, p = f.shape
+    m = f.mean(axis=0)
+    r = f - m
+    nu = p + D + 1
+    return m, inflation * ((p - 1) * S0 + r.T @ r) * (D + 1) / (D * nu) + 1e-12 * np.eye(p), float(nu)
 
 
-def features(x, rate_Hz, study, speed_Hz):
-    """The feature vector (module doc) of a record."""
+def _scatter(f):
+    """(within-node scatter matrix, its degrees of freedom) of a hypothesis' draws f (K, D, p)."""
+    r = f - f.mean(axis=1, keepdims=True)
+    return np.einsum("kdi,kdj->ij", r, r), f.shape[0] * (f.shape[1] - 1)
+
+
+def prior_scales(feats):
+    """Per hypothesis S_0: its pooled within-node covariance, with p pseudo-degrees of freedom
+    of the library's pooled one, (n_h S_h + p S_all) / (n_h + p) (module doc; a hypothesis of
+    few draws takes the library's)."""
+    parts = [_scatter(f) for f in feats]
+    p = feats[0].shape[2]
+    S_all = sum(a for a, _ in parts) / sum(n for _, n in parts)
+    return [(a + p * S_all) / (n + p) for a, n in parts]
+
+
+def predictive(lib, inflation=None):
+    """Per hypothesis (location (K, p), scale (K, p, p), dof (K,)): the Student-t predictive of
+    each node (module doc), the scales times ``inflation`` (a number; default: the library's
+    per-node inflations, ``calibrate``, or 1)."""
     out = []
-    for shaft, teeth in members(study, speed_Hz).values():
-        m, _ = condition.analyse(x, rate_Hz, shaft, teeth)
-        out += [math.log(max(m[name], 1e-300)) for name in FEATURES]
-    return np.array(out)
-
-
-def simulated_record(study, rate_Hz, window_s, snr, seed):
-    """(acceleration samples, speed) of one nuisance draw of the study."""
-    rng = np.random.default_rng(seed)
-    speed = study["dynamics.input_speed_Hz"] * rng.uniform(1 - SPEED_TOLERANCE, 1 + SPEED_TOLERANCE)
-    st = study.with_values({"dynamics.input_speed_Hz": speed,
-                            "load.driving_torque_Nm": study["load.driving_torque_Nm"] * rng.uniform(1 - LOAD_TOLERANCE,
-                                                                                                   1 + LOAD_TOLERANCE),
-                            "measurement.sample_rate_Hz": float(rate_Hz),
-                            "measurement.noise": "white" if math.isfinite(snr) else "none",
-                            "measurement.snr_dB": float(min(snr, 200.0)), "measurement.seed": int(seed)})
-    t = dynamics.timing(st)
-    revolutions = max(1, math.ceil(window_s / t["fault_revolution_s"]))
-    response = dynamics.simulate(st, revolutions * t["fault_revolution_s"])
-    dt, y = signals.sampled(response, st)["acceleration"]
-    return y, speed, 1.0 / dt
-
-
-def library(study, rate_Hz, window_s, snr, draws=10, seed=0):
-    """{hypothesis: (draws, features) array} of the simulated nuisance draws."""
-    out = {}
-    for h, (name, values) in enumerate(HYPOTHESES):
-        st = study.with_values(values) if values else study
-        rows = []
-        for d in range(draws):
-            y, speed, rate = simulated_record(st, rate_Hz, window_s, snr, seed * 100_003 + h * 1000 + d)
-            rows.append(features(first(y, rate, window_s), rate, st, speed))
-        out[name] = np.array(rows)
+    for h, (f, S0) in enumerate(zip(lib["features"], prior_scales(lib["features"]))):
+        c = np.full(f.shape[0], inflation) if inflation is not None else np.asarray(
+            lib["inflation"][h] if "inflation" in lib else np.ones(f.shape[0]), dtype=float)
+        nodes = [_node_predictive(f[k], S0, c[k]) for k in range(f.shape[0])]
+        out.append(tuple(np.array(a) for a in zip(*nodes)))
     return out
 
 
-def first(x, rate_Hz, window_s):
-    """The samples of x within its first window_s (one more than window_s rate_Hz rounded up, so
-    that a window of whole revolutions holds them all)."""
-    return x[:min(x.size, math.ceil(window_s * rate_Hz) + 1)]
+def log_t(y, loc, scale, nu):
+    """log of the multivariate Student t density t_nu(y; loc, scale), vectorised over the leading axis."""
+    p = y.size
+    maha, logdet = _quadratic(y, loc, scale)
+    return _log_t_of(maha, logdet, nu, p)
 
 
-def log_likelihood(y, draws):
-    """log N(y; mean, shrunk covariance) of the draws (module doc)."""
-    mu = draws.mean(axis=0)
-    S = np.cov(draws, rowvar=False)
-    S = (1 - SHRINKAGE) * S + SHRINKAGE * np.diag(np.diag(S)) + 1e-9 * np.eye(S.shape[0])
-    r = y - mu
-    _, logdet = np.linalg.slogdet(S)
-    return float(-0.5 * (r @ np.linalg.solve(S, r) + logdet + r.size * math.log(2 * math.pi)))
+def _quadratic(y, loc, scale):
+    """(r' scale^-1 r, log det scale), r = y - loc, over the leading axis."""
+    L = np.linalg.cholesky(scale)
+    z = np.linalg.solve(L, (y - loc)[..., None])[..., 0]
+    return np.sum(z * z, axis=-1), 2 * np.sum(np.log(np.diagonal(L, axis1=-2, axis2=-1)), axis=-1)
 
 
-def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=10, seed=0):
-    """{"posterior": {hypothesis: probability}, "most_probable", "probability_healthy", "snr_dB"
-    (``snr``, the record's SNR in dB, stated: the library's noise), "snr_driving_dB" (``snr_dB``
-    of the record: a lower bound, the other member's unaveraged part counted as noise),
-    "window_s", "draws", "method"} of a record at rate_Hz, driving speed speed_Hz."""
-    slow = min(f for f, _ in members(study, speed_Hz).values())
+def _log_t_of(maha, logdet, nu, p):
+    from scipy.special import gammaln
+    return (gammaln((nu + p) / 2) - gammaln(nu / 2) - p / 2 * np.log(nu * math.pi) - logdet / 2
+            - (nu + p) / 2 * np.log1p(maha / nu))
+
+
+#: the covariance inflations ``calibrate`` chooses from (geometric, 1/2 to 8)
+INFLATIONS = tuple(float(v) for v in np.geomspace(0.5, 8.0, 25))
+
+
+def calibrate(lib, mass=0.9):
+    """(per hypothesis the inflation of each node, leave-one-out coverage): the smallest of
+    INFLATIONS at which the ``mass`` interval of each faulty hypothesis, computed without one of
+    its draws (that node's predictive from the other D - 1), holds the draw's severity for at
+    least ``mass`` of the library's faulty draws (the coverage property of Prangle, Blum, Popovic
+    & Sisson 2014, "Diagnostic tools for approximate Bayesian computation using the coverage
+    property", Aust. N. Z. J. Stat. 56, applied to the library's own draws; no held-out record
+    is used), one inflation for every node."""
+    inside, count = np.zeros(len(INFLATIONS)), 0
+    pred = predictive(lib, 1.0)
+    for h, (f, S0) in enumerate(zip(lib["features"], prior_scales(lib["features"]))):
+        kind = lib["kinds"][h]
+        if kind == "healthy":
+            continue
+        K, D, p = f.shape
+        base = pred[h]
+        for k in range(K):
+            for d in range(D):
+                loc, scale, nu = (a.copy() for a in base)
+                loc[k], scale[k], nu[k] = _node_predictive(np.delete(f[k], d, axis=0), S0)
+                grid, gl, gs, gn = surrogate(lib["nodes"][h], loc, scale, nu, kind)
+                maha, logdet = _quadratic(f[k, d], gl, gs)
+                for i, c in enumerate(INFLATIONS):
+                    logL = _log_t_of(maha / c, logdet + p * math.log(c), gn, p)
+                    w = np.exp(logL - logL.max())
+                    lo, hi = interval(grid, w / w.sum(), mass)
+                    inside[i] += lo <= lib["nodes"][h][k] <= hi
+                count += 1
+    share = inside / max(count, 1)
+    i = next((i for i, v in enumerate(share) if v >= mass), len(INFLATIONS) - 1)
+    return [[INFLATIONS[i]] * f.shape[0] for f in lib["features"]], float(share[i])
+
+
+def prepare(lib):
+    """The library with its covariance inflation and leave-one-out coverage (``calibrate``) set."""
+    if "inflation" not in lib:
+        lib["inflation"], lib["loo_coverage90"] = calibrate(lib)
+    return lib
+
+
+def surrogate(nodes, loc, scale, nu, kind):
+    """(grid, location, scale, dof) on the severity grid: the nodes themselves (healthy, pitting)
+    or GRID_POINTS severities over their span, linearly interpolated (module doc)."""
+    nodes = np.asarray(nodes, dtype=float)
+    if kind != "crack":
+        return nodes, loc, scale, nu
+    grid = np.linspace(nodes[0], nodes[-1], GRID_POINTS)
+    j = np.clip(np.searchsorted(nodes, grid, side="right") - 1, 0, len(nodes) - 2)
+    w = (grid - nodes[j]) / (nodes[j + 1] - nodes[j])
+    mix = lambda a: (1 - w).reshape(-1, *[1] * (a.ndim - 1)) * a[j] + w.reshape(-1, *[1] * (a.ndim - 1)) * a[j + 1]
+    return grid, mix(loc), mix(scale), mix(nu)
+
+
+def interval(grid, density, mass=0.9):
+    """Equal-tailed interval of a density on a grid: the first grid values where the cumulative
+    reaches (1 - mass)/2 and (1 + mass)/2."""
+    c = np.cumsum(density)
+    lo = grid[min(np.searchsorted(c, (1 - mass) / 2), grid.size - 1)]
+    hi = grid[min(np.searchsorted(c, (1 + mass) / 2), grid.size - 1)]
+    return [float(lo), float(hi)]
+
+
+SEVERITY_LABELS = {"crack": ("crack length", "mm"), "pitting": ("pitting level (1 slight, 2 moderate, 3 severe)", "level")}
+
+
+def posterior(lib, y, pred=None):
+    """The hypotheses' probabilities and severity posteriors of feature vector y on the library
+    (module doc): ({name: entry as in ``infer``}, {name: log evidence})."""
+    pred = pred or predictive(lib)
+    out, log_ev = {}, {}
+    for h, name in enumerate(lib["names"]):
+        kind, member, key = lib["kinds"][h], lib["members"][h], lib["keys"][h]
+        grid, loc, scale, nu = surrogate(lib["nodes"][h], *pred[h], kind)
+        logL = np.array([log_t(y, loc[i], scale[i], nu[i]) for i in range(grid.size)])
+        top = logL.max()
+        w = np.exp(logL - top)
+        log_ev[name] = float(top + math.log(w.mean()))
+        entry = {"kind": kind, "member": member, "severity": None}
+        if kind != "healthy":
+            density = w / w.sum()
+            i = int(np.argmax(density))
+            label, unit = SEVERITY_LABELS[kind]
+            estimate = float(grid[i])
+            entry["severity"] = {"key": key, "label": label, "unit": unit, "grid": grid.tolist(),
+                                 "density": density.tolist(), "estimate": estimate,
+                                 "interval90": interval(grid, density)}
+            value = lib_mod.PITTING_LEVELS[int(round(estimate)) - 1] if kind == "pitting" else round(estimate, 4)
+            entry["best_match"] = {**lib_mod.HEALTHY, "fault.gear": member, key: value}
+        else:
+            entry["best_match"] = dict(lib_mod.HEALTHY)
+        out[name] = entry
+    top = max(log_ev.values())
+    total = sum(math.exp(v - top) for v in log_ev.values())
+    for name, v in log_ev.items():
+        out[name]["probability"] = math.exp(v - top) / total
+    return out, log_ev
+
+
+def drivers(lib, y, pred):
+    """[{"feature", "member", "observed", "healthy_mean", "healthy_sd", "z"}] by |z|, largest first
+    (log features; the healthy node's predictive location and scale)."""
+    h = lib["kinds"].index("healthy")
+    loc, scale = pred[h][0][0], pred[h][1][0]
+    sd = np.sqrt(np.diag(scale))
+    rows = []
+    for i, name in enumerate(lib_mod.feature_names()):
+        feature, member = name.split(" (")
+        rows.append({"feature": f"log {feature}", "member": member.rstrip(")"), "observed": float(y[i]),
+                     "healthy_mean": float(loc[i]), "healthy_sd": float(sd[i]), "z": float((y[i] - loc[i]) / sd[i])})
+    return sorted(rows, key=lambda r: -abs(r["z"]))
+
+
+def indistinguishable(log_ev):
+    """Pairs of hypotheses both within INDISTINCT (in evidence) of the most probable."""
+    top = max(log_ev.values())
+    near = [n for n, v in sorted(log_ev.items(), key=lambda kv: -kv[1]) if v >= top - math.log(INDISTINCT)]
+    return [[a, b] for i, a in enumerate(near) for b in near[i + 1:]]
+
+
+NOTES = ("The tooth is not identified: the indicators are phase-free (a once-per-revolution tacho would let the angle of "
+         "the residual's peak locate it; not implemented).",
+         "Compound crack-pitting faults and the crack start are not in the library: a compound fault is explained by its "
+         "dominant part.",
+         "Pitting levels are the presets (slight 4, moderate 7, severe 14 pits): the pitting posterior is over those "
+         "three levels.")
+
+
+def window_of(study, x, rate_Hz, speed_Hz, window_s=None):
+    """The analysed window (s): window_s or two revolutions of the slower member at speed_Hz (the
+    library's: ``library_speed``), at most the record; StudyError below one revolution of the
+    slower member."""
+    slow = min(f for f, _ in lib_mod.members(study, speed_Hz).values())
     window = min(x.size / rate_Hz, window_s or 2.0 / slow)
     if window * slow < 1:
         raise StudyError(f"window_s = {window:g}: shorter than one revolution of the slower member ({1 / slow:.4g} s)")
-    part = first(x, rate_Hz, window)
+    return window
+
+
+def library_speed(study, speed_Hz):
+    """The driving speed the library is built about: the study's dynamics.input_speed_Hz when
+    speed_Hz is within its tolerance (SPEED_TOLERANCE), else speed_Hz to 3 significant digits
+    (within the tolerance too), so that records of one operating point share a library."""
+    nominal = study["dynamics.input_speed_Hz"]
+    if abs(speed_Hz / nominal - 1) <= lib_mod.SPEED_TOLERANCE:
+        return float(nominal)
+    return float(f"{speed_Hz:.3g}")
+
+
+def _check_snr(snr):
     if isinstance(snr, bool) or not isinstance(snr, (int, float)) or not -20 <= snr <= 200:
         raise StudyError(f"--snr-dB = {snr!r}: must be a number in [-20, 200] dB", value=snr)
-    y = features(part, rate_Hz, study, speed_Hz)
-    base = study.with_values({"dynamics.input_speed_Hz": float(speed_Hz)})
-    lib = library(base, rate_Hz, window, snr, draws, seed)
-    logL = {name: log_likelihood(y, rows) for name, rows in lib.items()}
-    top = max(logL.values())
-    w = {name: math.exp(v - top) for name, v in logL.items()}
-    total = sum(w.values())
-    post = {name: v / total for name, v in w.items()}
-    return {"posterior": post, "most_probable": max(post, key=post.get), "probability_healthy": post["healthy"],
-            "snr_dB": float(snr), "snr_driving_dB": snr_dB(part, rate_Hz, speed_Hz), "window_s": window, "draws": draws,
-            "method": "Gaussian synthetic likelihood (Wood 2010), uniform prior over the hypotheses"}
+
+
+def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tracked=None, selected=None, progress=None,
+          cache=True, crack_nodes=lib_mod.CRACK_NODES):
+    """The fault hypotheses' probabilities, severity posteriors and drivers of a record at
+    rate_Hz, driving speed speed_Hz, stated SNR ``snr`` dB (module doc; the returned dict is the
+    diagnosis interface: "most_probable", "probability_healthy", "hypotheses", "drivers",
+    "indistinguishable", "notes", "snr_dB", "window_s", "method", "library"; "posterior":
+    {name: probability}; "snr_driving_dB": ``snr_dB`` of the record about the driving member, a
+    lower bound; None without noise). ``tracked``: {member: (condition.OrderTracker, revolutions
+    per tacho revolution)} of an order-tracked record (speed_Hz its mean): each member's average is
+    then of the whole revolutions the window holds at speed_Hz, as in the library."""
+    _check_snr(snr)
+    x = np.asarray(x, dtype=float).ravel()
+    speed_lib = library_speed(study, speed_Hz)
+    window = window_of(study, x, rate_Hz, speed_lib, window_s)
+    part = lib_mod.first(x, rate_Hz, window)
+    if tracked is not None:
+        shafts = lib_mod.members(study, speed_Hz)
+        tracked = {m: (*t, max(1, math.floor(window * shafts[m][0] + 1e-9))) for m, t in tracked.items()}
+    y = lib_mod.features(part, rate_Hz, study, speed_Hz, tracked)
+    base = study.with_values({"dynamics.input_speed_Hz": speed_lib})
+    lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
+                                      progress=progress, cache=cache, crack_nodes=crack_nodes)
+    return result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz,
+                                                          None if tracked is None else tracked[study["pair.driving"]]))
+
+
+def result(lib, info, y, snr, window, snr_driving=None):
+    """The ``infer`` dict of feature vector y on a loaded library (``prepare``d: else uninflated)."""
+    pred = predictive(lib)
+    hyps, log_ev = posterior(lib, y, pred)
+    post = {n: e["probability"] for n, e in hyps.items()}
+    near = indistinguishable(log_ev)
+    notes = list(NOTES)
+    if near:
+        notes.append(f"{', '.join(sorted({n for pair in near for n in pair}))}: evidence within a factor "
+                     f"{INDISTINCT:g} of the most probable; the record cannot tell them apart")
+    return {"most_probable": max(post, key=post.get), "probability_healthy": post.get("healthy", 0.0),
+            "hypotheses": hyps, "posterior": post, "drivers": drivers(lib, y, pred) if "healthy" in lib["kinds"] else [],
+            "indistinguishable": near, "notes": notes, "snr_dB": float(snr),
+            "snr_driving_dB": snr_driving if snr_driving is not None and math.isfinite(snr_driving) else None,
+            "window_s": window, "draws": info["draws"],
+            "calibration": {"inflation": dict(zip(lib["names"], lib.get("inflation", ()))),
+                            "loo_coverage90": lib.get("loo_coverage90")},
+            "method": "Bayesian synthetic likelihood (Price et al. 2018): a Student-t predictive per severity node, "
+                      "interpolated in severity, its scale inflated to 90 % leave-one-out coverage of the library "
+                      "(Prangle et al. 2014); uniform priors",
+            "library": info}
+
+
+def acceptance_cases(study, crack_mm=1.6, pitting="moderate"):
+    """[(truth hypothesis, study values)] of a validation: the healthy pair, a crack of crack_mm
+    and ``pitting`` of the study's faulty member (fault.gear)."""
+    m = study["fault.gear"]
+    return [("healthy", {}), (f"crack ({m})", {"fault.gear": m, "fault.crack_mm": crack_mm}),
+            (f"pitting ({m})", {"fault.gear": m, "fault.pitting": pitting})]
+
+
+def truth_severity(kind, values):
+    if kind == "crack":
+        return values["fault.crack_mm"]
+    return float(lib_mod.PITTING_LEVELS.index(values["fault.pitting"]) + 1) if kind == "pitting" else None
+
+
+def held_out(study, values, rate_Hz, window, snr, seed):
+    """(feature vector, measured speed) of a held-out record: the library's nuisance distribution,
+    seeds at and above HELD_OUT_SEEDS (noise, tooth errors, sensor, speed and load values the
+    library was not built with)."""
+    st, speed = lib_mod.nuisance(study.with_values(values) if values else study, rate_Hz, lib_mod.snr_bin(snr),
+                                 lib_mod.HELD_OUT_SEEDS + seed)
+    y, rate = lib_mod.record(st, window)
+    return lib_mod.features(lib_mod.first(y, rate, window), rate, st, speed), speed
+
+
+def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=12, seed=1, cases=None,
+             mismatch_records=3, progress=None, cache=True, crack_nodes=lib_mod.CRACK_NODES, healthy_draws=None):
+    """Held-out validation of ``infer`` on the study's library (``records`` records spread over
+    ``cases``, default ``acceptance_cases``; SNR drawn in snr's bin): {"records", "labels",
+    "confusion" (rows: truth, columns: most probable, in "labels" order), "accuracy",
+    "severity_mae": {kind: {"value", "unit", "percent_of_max", "records"}}, "coverage90" (share
+    of the faulty records whose true hypothesis' 90 % interval holds the true severity; None
+    without one),
+    "coverage90_by_kind", "mismatch": [{"option" ("key = value"), "truth", "true_severity",
+    "most_probable", "probability_truth", "estimate", "interval90", "covered"}] (``mismatch_records``
+    records per MISMATCH option of the crack case), "seeds", "snr_dB", "snr_bin_dB", "window_s",
+    "cases", "library", "calibration", "cpu_s"}."""
+    start = time.process_time()
+    _check_snr(snr)
+    if isinstance(records, bool) or not isinstance(records, int) or not 1 <= records <= 100000:
+        raise StudyError(f"--records = {records!r}: must be an integer in [1, 100000]", value=records)
+    study = study.with_values(lib_mod.HEALTHY)
+    speed = study["dynamics.input_speed_Hz"]
+    window = window_s or 2.0 / min(f for f, _ in lib_mod.members(study, speed).values())
+    lib, info = lib_mod.load_or_build(study, rate_Hz, window, snr, draws, healthy_draws, seed=0, progress=progress,
+                                      cache=cache, crack_nodes=crack_nodes)
+    pred = predictive(prepare(lib))
+    cases = cases or acceptance_cases(study)
+    labels = list(lib["names"])
+    confusion = np.zeros((len(labels), len(labels)), dtype=int)
+    errors = {"crack": [], "pitting": []}
+    covered = {"crack": [], "pitting": []}
+    seeds = []
+
+    def judge(values, truth, s):
+        f, _ = held_out(study, values, rate_Hz, window, snr, s)
+        hyps, _ = posterior(lib, f, pred)
+        best = max(hyps, key=lambda n: hyps[n]["probability"])
+        kind = hyps[truth]["kind"]
+        sev = hyps[truth]["severity"]
+        true_value = truth_severity(kind, values)
+        inside = None if sev is None else bool(sev["interval90"][0] <= true_value <= sev["interval90"][1])
+        return best, hyps, kind, sev, true_value, inside
+
+    for r in range(records):
+        truth, values = cases[r % len(cases)]
+        s = seed * 1_000_003 + r
+        seeds.append(lib_mod.HELD_OUT_SEEDS + s)
+        best, hyps, kind, sev, true_value, inside = judge(values, truth, s)
+        confusion[labels.index(truth), labels.index(best)] += 1
+        if sev is not None:
+            errors[kind].append(abs(sev["estimate"] - true_value))
+            covered[kind].append(inside)
+        if progress:
+            progress(f"validation: record {r + 1}/{records}")
+    mae = {}
+    for kind, e in errors.items():
+        if e:
+            h = lib["kinds"].index(kind)
+            top = (lib_mod.crack_max_mm(study, study["fault.gear"]) if kind == "crack" else len(lib_mod.PITTING_LEVELS))
+            mae[kind] = {"value": float(np.mean(e)), "unit": SEVERITY_LABELS[kind][1],
+                         "percent_of_max": float(100 * np.mean(e) / top), "records": len(e),
+                         "max_label": "q_max (fault.crack_max)" if kind == "crack" else "severe (level 3)",
+                         "grid_span": [lib["nodes"][h][0], lib["nodes"][h][-1]]}
+    mismatch = []
+    crack = next((c for c in cases if c[1].get("fault.crack_mm")), None)
+    for key, value in (MISMATCH if crack and mismatch_records else ()):
+        for r in range(mismatch_records):
+            s = seed * 1_000_003 + 500_000 + r
+            best, hyps, kind, sev, true_value, inside = judge({**crack[1], key: value}, crack[0], s)
+            mismatch.append({"option": f"{key} = {value}", "truth": crack[0], "true_severity": true_value,
+                             "most_probable": best, "probability_truth": hyps[crack[0]]["probability"],
+                             "estimate": sev["estimate"], "interval90": sev["interval90"], "covered": inside})
+            if progress:
+                progress(f"mismatch: {key} = {value}, record {r + 1}/{mismatch_records}")
+    every = covered["crack"] + covered["pitting"]
+    return {"records": records, "labels": labels, "confusion": confusion.tolist(),
+            "accuracy": float(np.trace(confusion) / records), "severity_mae": mae,
+            "coverage90": float(np.mean(every)) if every else None,
+            "coverage90_by_kind": {k: float(np.mean(v)) for k, v in covered.items() if v},
+            "mismatch": mismatch, "seeds": {"first": seeds[0], "last": seeds[-1], "library_below": lib_mod.HELD_OUT_SEEDS},
+            "snr_dB": float(snr), "snr_bin_dB": list(lib_mod.snr_bin(snr)), "window_s": window,
+            "cases": [{"truth": t, "values": v} for t, v in cases], "library": info,
+            "calibration": {"inflation": dict(zip(lib["names"], lib["inflation"])),
+                            "loo_coverage90": lib["loo_coverage90"]},
+            "cpu_s": time.process_time() - start}
+
+
+def _span(inflation):
+    """'lo–hi' of the per-node inflations {hypothesis: [c]}."""
+    values = [c for cs in inflation.values() for c in cs]
+    return f"{min(values):.2f}–{max(values):.2f}"
+
+
+def summary_markdown(runs):
+    """The README's validation table of {label: ``validate`` result}: one row per run."""
+    lines = ["| study (held-out records) | fault type right | crack MAE | pitting level MAE | 90 % interval holds the truth "
+             "| library: records, CPU; inflations c |", "|---|---|---|---|---|---|"]
+    for label, v in runs.items():
+        crack, pit = v["severity_mae"].get("crack"), v["severity_mae"].get("pitting")
+        cov = v["coverage90_by_kind"]
+        lines.append(f"| {label} ({v['records']}) | {100 * v['accuracy']:.1f} % | "
+                     + (f"{crack['value']:.3f} mm ({crack['percent_of_max']:.2f} % of q_max)" if crack else "–") + " | "
+                     + (f"{pit['value']:.2f}" if pit else "–") + " | "
+                     + ", ".join(f"{kind} {100 * c:.1f} %" for kind, c in cov.items())
+                     + f" | {v['library']['draws']}, {v['library']['cpu_s']:.0f} s; " + _span(v['calibration']['inflation']) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def mismatch_markdown(runs):
+    """The README's model-mismatch table: per run and option, the records' most probable
+    hypotheses, the mean crack estimate and how many 90 % intervals hold the truth."""
+    lines = ["| study | records made with | most probable | crack estimate (truth 1.6 mm) | interval holds the truth |",
+             "|---|---|---|---|---|"]
+    for label, v in runs.items():
+        options = dict.fromkeys(m["option"] for m in v["mismatch"])
+        for option in options:
+            rows = [m for m in v["mismatch"] if m["option"] == option]
+            names = ", ".join(f"{n} ×{sum(r['most_probable'] == n for r in rows)}"
+                              for n in dict.fromkeys(r["most_probable"] for r in rows))
+            lines.append(f"| {label} | `{option}` | {names} | {np.mean([r['estimate'] for r in rows]):.2f} mm | "
+                         f"{sum(bool(r['covered']) for r in rows)}/{len(rows)} |")
+    return "\n".join(lines) + "\n"

@@ -159,11 +159,13 @@ class OrderTracker:
         up = fft.irfft(fft.rfft(x, workers=1), n=TRACKING_UPSAMPLE * x.size, workers=1) * TRACKING_UPSAMPLE
         self.coefficients = ndimage.spline_filter1d(up, TRACKING_SPLINE, mode="mirror")
 
-    def revolutions(self, ratio, samples=None):
-        """(N, y): the N whole revolutions, from the first pulse, of a member turning ``ratio``
-        revolutions per tacho revolution, resampled to Q per revolution, y of shape (N, Q)."""
+    def revolutions(self, ratio, samples=None, count=None):
+        """(N, y): the N whole revolutions (at most ``count``), from the first pulse, of a member
+        turning ``ratio`` revolutions per tacho revolution, resampled to Q per revolution, y of
+        shape (N, Q)."""
         from scipy import ndimage
         n = int(math.floor((self.times.size - 1) * ratio + 1e-9))
+        n = n if count is None else min(n, count)
         if n < 1:
             raise StudyError(f"--tacho: {self.times.size} pulses span {self.times.size - 1} revolutions of the tacho's "
                              f"member, less than one of a member turning {ratio:.6g} times as fast", value=n)
@@ -173,9 +175,9 @@ class OrderTracker:
                                     prefilter=False, mode="mirror")
         return n, y.reshape(n, q)
 
-    def average(self, ratio, samples=None):
+    def average(self, ratio, samples=None, count=None):
         """(N, a): the member's revolutions averaged and their mean (``revolutions``)."""
-        n, y = self.revolutions(ratio, samples)
+        n, y = self.revolutions(ratio, samples, count)
         return n, y.mean(axis=0)
 
 
@@ -248,12 +250,13 @@ def envelope_spectrum(residual, teeth):
 def analyse(x, rate_Hz, shaft_Hz, teeth, samples=None, tracked=None):
     """One member: {"revolutions", "samples_per_revolution", "shaft_Hz", "mesh_order", the
     indicators (``metrics``)} and the signals {"average", "regular", "residual", "difference"};
-    ``tracked``: (OrderTracker, the member's revolutions per tacho revolution) for a varying
-    speed (shaft_Hz then its mean), else the speed is constant."""
+    ``tracked``: (OrderTracker, the member's revolutions per tacho revolution[, at most this many
+    revolutions]) for a varying speed (shaft_Hz then its mean), else the speed is constant."""
     if tracked is None:
         revolutions, average = synchronous_average(x, rate_Hz, shaft_Hz, samples)
     else:
-        revolutions, average = tracked[0].average(tracked[1], samples)
+        tracker, ratio, *count = tracked
+        revolutions, average = tracker.average(ratio, samples, *count)
     out = {"revolutions": revolutions, "samples_per_revolution": average.size, "shaft_Hz": shaft_Hz,
            "mesh_order": teeth, **metrics(average, teeth)}
     return out, {"average": average, **components(average, teeth)}
