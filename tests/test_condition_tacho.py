@@ -160,3 +160,26 @@ def test_tacho_through_the_command_line(thesis, tmp_path, record):
     assert "Diagnosis of a vibration record" in text and "order-tracked by its tacho" in " ".join(text.split())
     assert got["speed_Hz"] == pytest.approx(want["speed_Hz"], rel=1e-12)
     assert got["members"]["pinion"]["fm4"] == pytest.approx(want["members"]["pinion"]["fm4"], rel=1e-9)
+
+
+def test_the_inference_reads_the_order_tracked_features(thesis, record):
+    """The inference's features of the warped record with its tacho (two gear revolutions, as the
+    library's window: five pinion revolutions) are the constant-speed record's over as long a
+    window; the warped record read at a constant speed gives others. The pinion's features are
+    compared: the record repeats every pinion revolution, so the gear's average of two gear
+    revolutions depends on where it starts (the first pulse, or t = 0)."""
+    from gearfault.analysis import diagnosis_library as library
+    rate, exact, x, tacho = record
+    study = thesis.with_values({"fault.crack_mm": 1.6})
+    window = 2 / SPEED
+    tracker = condition.OrderTracker(x, rate, condition.pulse_times(tacho, rate))
+    tracked = library.windowed({"pinion": (tracker, 48 / 19), "gear": (tracker, 1.0)}, study, SPEED, window)
+    assert {m: t[2] for m, t in tracked.items()} == {"pinion": 5, "gear": 2}
+    steady = exact(np.arange(x.size) / rate)
+    want = library.features(library.first(steady, rate, window), rate, study, SPEED)
+    got = library.features(library.first(x, rate, window), rate, study, SPEED, tracked)
+    smeared = library.features(library.first(x, rate, window), rate, study, SPEED)
+    pinion = slice(0, len(library.FEATURES))
+    assert library.MEMBERS[0] == "pinion"
+    assert np.abs(got - want)[pinion].max() < 0.08
+    assert np.abs(smeared - want)[pinion].max() > 0.5

@@ -82,6 +82,16 @@ def features(x, rate_Hz, study, speed_Hz, tracked=None):
     return np.array(out)
 
 
+def windowed(tracked, study, speed_Hz, window_s):
+    """condition.analyse's ``tracked`` per member ({member: (tracker, ratio)}) limited to the
+    whole revolutions a record of window_s at the driving speed speed_Hz holds (the library's
+    records' averages), None for None."""
+    if tracked is None:
+        return None
+    shafts = members(study, speed_Hz)
+    return {m: (*t, max(1, math.floor(window_s * shafts[m][0] + 1e-9))) for m, t in tracked.items()}
+
+
 def crack_max_mm(study, member):
     """q_max (mm) of the member's crack percentages."""
     return 1e3 * faults.crack_max(study.with_values({"fault.gear": member}))

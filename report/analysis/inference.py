@@ -293,9 +293,7 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tra
     speed_lib = library_speed(study, speed_Hz)
     window = window_of(study, x, rate_Hz, speed_lib, window_s)
     part = lib_mod.first(x, rate_Hz, window)
-    if tracked is not None:
-        shafts = lib_mod.members(study, speed_Hz)
-        tracked = {m: (*t, max(1, math.floor(window * shafts[m][0] + 1e-9))) for m, t in tracked.items()}
+    tracked = lib_mod.windowed(tracked, study, speed_Hz, window)
     y = lib_mod.features(part, rate_Hz, study, speed_Hz, tracked)
     base = study.with_values({"dynamics.input_speed_Hz": speed_lib})
     lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
