@@ -438,6 +438,10 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     probable hypothesis' best match simulated at the record's rate; with a validation, its
     figures), checked before any work; ``progress(message)`` reports its steps."""
     from gearfault.engine import condition, recording
+    if validate is not None:
+        if snr_dB is None:
+            raise StudyError("--validate: with a record it needs --snr-dB (snr_dB), the SNR of the records to validate on")
+        validate = arguments.number("--records", validate, 1, 100000, kind="int")
     if report is not None:
         from gearfault.document import diagnosis_report
         diagnosis_report.check(report)
@@ -492,8 +496,6 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
             at = study.with_values({"dynamics.input_speed_Hz": inference.library_speed(study, speed_Hz)})
             out["validation"] = inference.validate(at, records=validate, snr=snr_dB, rate_Hz=rate_Hz,
                                                    window_s=out["inference"]["window_s"], draws=draws, progress=progress)
-    elif validate is not None:
-        raise StudyError(f"validate = {validate!r}: needs snr_dB (--snr-dB), the SNR of the records to validate on")
     if report is not None:
         simulated = _best_match(study, out) if "inference" in out else None
         source = os.fspath(signal) if _is_file(signal) else "(array)"

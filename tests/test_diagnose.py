@@ -127,3 +127,12 @@ def test_simulated_crack_through_the_command_line(thesis, tmp_path):
         out[crack] = json.loads(done.stdout)["members"]["pinion"]
     assert out[1.6]["revolutions"] == out[0.0]["revolutions"] == 6
     assert out[1.6]["fm4"] > 1.2 * out[0.0]["fm4"] and out[1.6]["na4"] > 1.2 * out[0.0]["na4"]
+
+
+def test_validate_beside_a_record_is_checked_before_any_work(tmp_path):
+    """--validate with a record needs --snr-dB, and --records a count: one line, exit 2, nothing read."""
+    missing = tmp_path / "none.csv"                      # not read: the options are refused first
+    assert_one_line_error(run("diagnose", "--signal", str(missing), "--rate-Hz", "1e4", "--speed-Hz", "20", "--validate"),
+                          "--validate: with a record it needs --snr-dB")
+    assert_one_line_error(run("diagnose", "--signal", str(missing), "--rate-Hz", "1e4", "--speed-Hz", "20", "--snr-dB",
+                              "20", "--validate", "--records", "0"), "--records = 0")
