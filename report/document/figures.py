@@ -159,7 +159,9 @@ _PLACES = ("upper right", "upper left", "lower right", "lower left", "upper cent
 def _free_legends(fig):
     """Move every axes legend that covers data to the first free place inside its axes, making
     head room above the data (up to three times) where none is free; fig.legend()s are left
-    where the figure put them. Called on every figure before it is saved."""
+    where the figure put them. Called on every figure before it is saved. A legend's extent at
+    a place is computed from the drawn figure without drawing it again: set_loc moves only the
+    legend, and head room changes only data limits (no layout engine moves an axes)."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
@@ -167,12 +169,11 @@ def _free_legends(fig):
         if legend is None or not _inside(legend.get_window_extent(renderer), ax.get_window_extent(renderer)):
             continue                          # a legend set outside its axes covers nothing of it
         for attempt in range(4):
+            paths = _data_paths(ax)
             free = None
             for place in _PLACES:
                 legend.set_loc(place)
-                fig.canvas.draw()
-                box = legend.get_window_extent(fig.canvas.get_renderer()).padded(-1.5)
-                if not _hits(box, _data_paths(ax)):
+                if not _hits(legend.get_window_extent(renderer).padded(-1.5), paths):
                     free = place
                     break
             if free:
