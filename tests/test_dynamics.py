@@ -165,3 +165,23 @@ def test_tables7_to_10_deviation_bands(thesis_dynamics):
         for key in ("crest_factor_change_displacement_percent", "crest_factor_change_acceleration_percent"):
             assert row[key]["computed"] > 0
             reference_cell(row[key])
+
+
+def test_the_signal_keys_leave_the_simulation_unchanged(thesis):
+    """dynamics.study_key (the key of the tables, orbits and responses kept per process) leaves
+    out the keys only the signal processing reads (dynamics.SIGNAL_KEYS, measurement.*): a
+    response simulated from scratch under other values of them is bit for bit the same."""
+    base = thesis.with_values({"fault.crack_mm": 1.6})
+    other = base.with_values({"measurement.sensor": "accelerometer", "measurement.bandwidth_Hz": 3000.0,
+                              "measurement.sample_rate_Hz": 10000.0, "dynamics.acceleration": "differenced",
+                              "dynamics.sample_rate_Hz": 4000.0})
+    assert dynamics.study_key(base) == dynamics.study_key(other)
+    assert dynamics.study_key(base) != dynamics.study_key(base.with_values({"dynamics.mesh_damping_ratio": 0.05}))
+    runs = []
+    for st in (base, other):
+        for cache in (dynamics._TABLES, dynamics._STEADY, dynamics._RESPONSES):
+            cache.clear()
+        runs.append(dynamics.simulate(st, dynamics.timing(st)["fault_revolution_s"]))
+    for name in ("displacement", "acceleration", "mesh_force", "final_state"):
+        assert np.array_equal(getattr(runs[0], name), getattr(runs[1], name)), name
+    assert np.array_equal(runs[0].steady.x0, runs[1].steady.x0)

@@ -132,3 +132,21 @@ def test_study_option_codes_are_the_codes_derive_branches_on():
     assert codes["fault.crack_convention"] == crack.CRACK_CONVENTIONS
     assert codes["fault.crack_rule"] == crack.CRACK_RULES
     assert codes["fault.crack_fillet"] == crack.FILLET_EFFECTS
+
+
+def test_kept_evaluations_are_the_generated_functions_own_and_private(thesis):
+    """tvms keeps evaluations per process (tvms._outputs): a repeated curve equals the generated
+    function called directly, a caller's change to one result reaches no other, and a study that
+    differs in one value (load, crack) is evaluated anew."""
+    from gearfault import generated
+    theta = np.linspace(0.0, 2 * thesis.geometry["mesh_period"], 201)
+    tvms._outputs.cache_clear()
+    tvms.mesh_stiffness(thesis, theta)["stiffness"][:] = 0.0
+    kept = tvms.mesh_stiffness(thesis, theta)
+    direct = generated.evaluate("mesh_stiffness", theta, thesis.mesh_parameters())
+    assert tvms._outputs.cache_info().hits == 1
+    assert np.array_equal(kept["stiffness"], direct[:, tvms.OUTPUTS.index("stiffness")])
+    heavier = tvms.mesh_stiffness(thesis.with_values({"load.driving_torque_Nm": 2 * thesis["load.driving_torque_Nm"]}), theta)
+    assert not np.array_equal(heavier["stiffness"], kept["stiffness"])      # load-dependent Hertz stiffness
+    cracks = [tvms.mesh_stiffness(thesis.with_values({"fault.crack_mm": mm}), theta)["stiffness"] for mm in (1.6, 2.66)]
+    assert cracks[1].min() < cracks[0].min() < kept["stiffness"].min()

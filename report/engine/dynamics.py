@@ -348,9 +348,17 @@ def one_blas_thread():
     return _blas.limit(limits=1, user_api="blas")
 
 
+#: Keys read only where a response is turned into signals (engine.signals, engine.measurement),
+#: never by the simulation: left out of ``study_key``.
+SIGNAL_KEYS = ("dynamics.acceleration", "dynamics.sample_rate_Hz")
+
+
 def study_key(study):
-    """Every value of the study (any key may change the response), as a hashable string."""
-    return json.dumps(study.values, sort_keys=True)
+    """Every value of the study that may change the response (all but SIGNAL_KEYS and the
+    measurement.* keys), as a hashable string: the key of the tables, orbits and responses kept
+    for the process."""
+    return json.dumps({k: v for k, v in study.values.items() if k not in SIGNAL_KEYS and not k.startswith("measurement.")},
+                      sort_keys=True)
 
 
 def _remember(cache, key, value):

@@ -4,6 +4,7 @@ options used, from the generated ``mesh_stiffness`` function.
 Angles are rotations of the driving member (rad inside), measured from the instant a tooth
 pair engages (the start of a double-contact zone), as the thesis measures Q and P.
 """
+import functools
 import math
 import warnings
 
@@ -96,21 +97,42 @@ def mesh_stiffness(study, angles_rad):
 def generated_mesh(study, theta):
     """The generated mesh function's outputs at the angles theta (rad). With a fault, the
     faulty-tooth function runs only where the faulty tooth can be in mesh (``fault_in_mesh``),
-    the healthy one elsewhere."""
+    the healthy one elsewhere. Evaluations of up to CACHED_ANGLES angles are kept per process,
+    keyed by everything the generated functions receive (``_outputs``): a report asks for the
+    same curve of a case many times (tables, figures, the dynamics at every speed)."""
+    theta = np.ascontiguousarray(theta, dtype=float)
+    healthy = study.mesh_parameters()
     if not study.fault.any:
-        out = generated.evaluate("mesh_stiffness", theta, study.mesh_parameters())
-        names = OUTPUTS
+        near, faulty, width = np.zeros(theta.size, bool), None, 0.0
+    else:
+        near, width = fault_in_mesh(study, theta), study["pair.face_width_mm"] * 1e-3
+        faulty = faults.faulty_parameters(study, study.fault).tobytes()
+    args = (theta.tobytes(), near.tobytes(), healthy.tobytes(), faulty, width)
+    out = _outputs(*args) if theta.size <= CACHED_ANGLES else _outputs.__wrapped__(*args)
+    return {name: out[:, i].copy() for i, name in enumerate(OUTPUTS if faulty is None else FAULTY_OUTPUTS)}
+
+
+#: Largest evaluation (angles) kept by ``_outputs``, and how many are kept (at most 60 MB).
+CACHED_ANGLES, CACHED_EVALUATIONS = 8192, 32
+
+
+@functools.lru_cache(maxsize=CACHED_EVALUATIONS)
+def _outputs(theta, near, healthy, faulty, width):
+    """(angles, outputs) array of the generated mesh functions: ``mesh_stiffness`` at the angles
+    not ``near`` the faulty tooth, ``faulty_mesh_stiffness`` (parameters ``faulty``; None: no
+    fault) at the others (arguments as bytes, hashable)."""
+    theta, near, healthy = np.frombuffer(theta), np.frombuffer(near, bool), np.frombuffer(healthy)
+    if faulty is None:
+        out = generated.evaluate("mesh_stiffness", theta, healthy)
     else:
         names = FAULTY_OUTPUTS
         out = np.empty((theta.size, len(names)))
-        near = fault_in_mesh(study, theta)
-        healthy = generated.evaluate("mesh_stiffness", theta[~near], study.mesh_parameters())
-        out[~near, :len(OUTPUTS)] = healthy
-        width = study["pair.face_width_mm"] * 1e-3
+        out[~near, :len(OUTPUTS)] = generated.evaluate("mesh_stiffness", theta[~near], healthy)
         extra = {"fault_in_pair1": 0.0, "fault_in_pair2": 0.0, "contact_width_pair1": width, "contact_width_pair2": width}
         out[~near, len(OUTPUTS):] = [extra[n] for n in names[len(OUTPUTS):]]
-        out[near] = generated.evaluate("faulty_mesh_stiffness", theta[near], faults.faulty_parameters(study, study.fault))
-    return {name: out[:, i] for i, name in enumerate(names)}
+        out[near] = generated.evaluate("faulty_mesh_stiffness", theta[near], np.frombuffer(faulty))
+    out.flags.writeable = False
+    return out
 
 
 def zones(study):
