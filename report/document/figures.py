@@ -199,9 +199,8 @@ def _svg(fig):
     presentation attributes instead of style attributes and the global <style>, groups without
     attributes dissolved, only the ids that are referenced, prefixed with the content's hash so
     that figures in one page never share one."""
-    _free_legends(fig)
+    _free_legends(fig)                        # draws the figure: the extents below need no other draw
     for _ in range(3):                        # labels struck by a spine: room above the data
-        fig.canvas.draw()
         struck = [ax for ax in fig.axes if _struck(ax, fig.canvas.get_renderer())]
         if not struck:
             break
