@@ -20,7 +20,7 @@ from scipy.integrate import solve_ivp
 from cpu_timing import children_cpu, least_cpu, per_simulated_second, slope, stream
 from gearfault import api, generated
 from gearfault.analysis import dynamics_tables
-from gearfault.engine import dynamics, faults
+from gearfault.engine import dynamics, faults, tvms
 
 pytestmark = pytest.mark.bench
 
@@ -98,6 +98,8 @@ def test_thirteen_thesis_cases_against_their_exact_step_tables(thesis):
     def fresh():
         dynamics._TABLES.clear()
         dynamics._RESPONSES.clear()
+        dynamics._STEADY.clear()
+        tvms._outputs.cache_clear()                   # the TVMS of the cases anew too
         dynamics_tables.tables(thesis)
     t_all = least_cpu(fresh, 2)[0]
     t_cached = least_cpu(lambda: dynamics_tables.tables(thesis), 2)[0]

@@ -1,0 +1,34 @@
+"""Benchmark (``invoke bench``): the README's main command, the thesis report, built clean
+(``gearfault report --no-cache``: nothing of an earlier build reused) in a child process, CPU
+time (user + system of it and of the compilers it runs): first from an empty cache (the
+compiled units and the formula SVGs made on the way), then again with them cached. The bounds
+are the README's (Layout), read from it, so the figures there cannot go stale; issue 23's goal,
+30 s from an empty cache, is printed beside them."""
+import os
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from cpu_timing import children_cpu
+
+pytestmark = pytest.mark.bench
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+GOAL_S = 30.0
+
+
+def test_clean_report_cpu_is_the_readmes(tmp_path):
+    stated = re.search(r"A clean build of the thesis report .*? costs under ([\d.]+) s CPU with the compiled units and "
+                       r"the formulas cached, and under ([\d.]+) s from an empty cache", README.read_text(), flags=re.S)
+    assert stated, "the README states the clean report's cost (Layout)"
+    cached_bound, empty_bound = map(float, stated.groups())
+    env = {**os.environ, "GEARFAULT_CACHE": str(tmp_path / "cache")}
+    command = [sys.executable, "-m", "gearfault", "report", "--no-cache", "--out"]
+    empty = children_cpu(command + [str(tmp_path / "first")], env)
+    cached = children_cpu(command + [str(tmp_path / "second")], env)
+    assert (tmp_path / "second" / "report.pdf").stat().st_size > 0
+    print(f"\nclean thesis report (CPU, with compilers): {empty:.1f} s from an empty cache, {cached:.1f} s with the "
+          f"compiled units and formulas cached (README: under {empty_bound:g} and {cached_bound:g} s; goal {GOAL_S:g} s)")
+    assert cached < cached_bound and empty < empty_bound
