@@ -6,6 +6,7 @@
     invoke bench      the benchmarks (tests marked `bench`), with their figures printed
     invoke references recompute the stored quad references (tests/reference_data/) from derive/
     invoke report     the thesis report into out/report
+    invoke formulas   render the formula appendix's SVGs shipped with the package (after a derive/ change)
     invoke cross-check  the TVMS against ROSS's gear mesh, in its own venv (.venv-ross)
 """
 import sys
@@ -63,6 +64,13 @@ def references(c, check=False):
     with c.cd(ROOT):
         c.run(f"{PY} -m pytest -q -p no:cacheprovider -m stored_reference tests", pty=False,
               env={"GEARFAULT_REFERENCE": "full" if check else "write"})
+
+
+@task
+def formulas(c):
+    """Render every formula of generated/formulas.json into report/document/formula_svgs/."""
+    with c.cd(ROOT):
+        c.run(f"{PY} -c 'from gearfault.document import formulas; formulas.store()'")
 
 
 @task(help={"study": "embedded study name or .toml path", "out": "output directory"})

@@ -90,6 +90,16 @@ def test_formulas_read_as_a_reader_writes_them():
         assert "n_{2}" not in latex and "c_{q}" not in latex, name  # option codes, not physics
 
 
+def test_the_stored_formulas_are_ziamaths_renders_of_the_catalogue():
+    """formulas.STORED holds one SVG per catalogue formula and no other (``invoke formulas``
+    rewrites them after a derive/ change), and they are ziamath's: the shortest rendered afresh
+    here is byte for byte the stored one."""
+    entries = formulas.catalogue()
+    assert sorted(p.name for p in formulas.STORED.glob("*.svg")) == sorted({f"{formulas.key(e['latex'])}.svg" for e in entries})
+    shortest = min(entries, key=lambda e: len(e["latex"]))["latex"]
+    assert (formulas.STORED / f"{formulas.key(shortest)}.svg").read_text() == formulas.rendered(shortest)
+
+
 def test_every_symbol_is_defined_once():
     table = formulas.symbols()
     names = [s["html"] for s in table]

@@ -1,7 +1,10 @@
 """The formula appendix: the LaTeX that codegen wrote from the sympy sources
 (generated/formulas.json) rendered to inline SVG with ziamath (pure Python, bundled STIX Two
 Math font; no TeX, no network), and the symbol table, whose symbol names are plain enough to
-be written as HTML text. Rendered SVGs are cached by the hash of their LaTeX."""
+be written as HTML text. Rendered SVGs are looked up by the hash of their LaTeX: first among
+those shipped with the package (STORED, written by ``invoke formulas``: rendering the 47 of
+the thesis catalogue costs about as much as the rest of a report), then in the user's cache,
+else rendered and cached."""
 import hashlib
 import json
 import os
@@ -30,19 +33,46 @@ def catalogue():
     return _data()["formulas"]
 
 
+#: The rendered formulas shipped with the package, one <key>.svg each (``key``).
+STORED = Path(__file__).resolve().parent / "formula_svgs"
+
+
+def key(latex, size=13):
+    """The name of a formula's rendered SVG: a hash of its size and LaTeX."""
+    return hashlib.sha256(f"{size}:{latex}".encode()).hexdigest()[:24]
+
+
 def render(latex, size=13):
-    """SVG text of one formula (cached)."""
-    key = hashlib.sha256(f"{size}:{latex}".encode()).hexdigest()[:24]
-    path = _cache() / f"{key}.svg"
-    if path.exists():
-        return path.read_text()
-    import ziamath
-    ziamath.config.svg2 = False
-    svg = ziamath.Latex(latex, size=size).svg()
+    """SVG text of one formula: the stored one, else the cached one, else rendered (and cached)."""
+    name = f"{key(latex, size)}.svg"
+    for path in (STORED / name, _cache() / name):
+        if path.exists():
+            return path.read_text()
+    svg = rendered(latex, size)
+    path = _cache() / name
     tmp = path.with_suffix(".tmp")
     tmp.write_text(svg)
     os.replace(tmp, path)
     return svg
+
+
+def rendered(latex, size=13):
+    """A formula rendered by ziamath (SVG 1.1)."""
+    import ziamath
+    ziamath.config.svg2 = False
+    return ziamath.Latex(latex, size=size).svg()
+
+
+def store():
+    """Render every catalogue formula into STORED anew (``invoke formulas``), removing the others."""
+    STORED.mkdir(exist_ok=True)
+    names = set()
+    for e in catalogue():
+        names.add(f"{key(e['latex'])}.svg")
+        (STORED / f"{key(e['latex'])}.svg").write_text(rendered(e["latex"]))
+    for path in STORED.glob("*.svg"):
+        if path.name not in names:
+            path.unlink()
 
 
 #: How the appendix cites the thesis whose formulas the toolkit implements (the reference list
