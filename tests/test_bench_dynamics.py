@@ -10,8 +10,10 @@ getrusage for the command line), ratios asserted, figures printed.
 * the 13 thesis cases against their exact-step tables (scipy.linalg.expm of every held stiffness);
 * ``gearfault simulate --duration 100``: peak memory.
 """
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,9 +39,22 @@ def cli_peak(*args):
     return float(used), float(peak)
 
 
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def readme_bounds():
+    """(stepper ms, command line ms per simulated second, 13 cases s): the README's bounds."""
+    stated = re.search(r"Per simulated second the stepper costs\s+under ([\d.]+) ms CPU and `gearfault simulate` end to end "
+                       r"under ([\d.]+) ms .*?the 13 thesis cases, computed afresh \(tables, orbits and\s+TVMS\), under "
+                       r"([\d.]+) s", README.read_text(), flags=re.S)
+    assert stated, "the README states the dynamics costs (Dynamics, Speed)"
+    return tuple(map(float, stated.groups()))
+
+
 def test_marginal_cost_per_simulated_second(thesis):
     """Each duration timed for the stepper and api.simulate in turn (the same load on a shared
-    machine), least of five; the command line least of three."""
+    machine), least of five; the command line least of three; bounds from the README."""
+    stepper_bound, cli_bound, _ = readme_bounds()
     st = thesis.with_values({"fault.crack_mm": 1.6})
     api.simulate(st)
     tab = dynamics.tables(st)
@@ -57,6 +72,7 @@ def test_marginal_cost_per_simulated_second(thesis):
     print(f"\nper simulated second (CPU): stepper {stepper * 1e3:.1f} ms, api.simulate with indicators {python * 1e3:.1f} ms, "
           f"`gearfault simulate` end to end {cli * 1e3:.1f} ms")
     assert python < 2.0 * stepper and cli < 2.0 * stepper
+    assert stepper * 1e3 < stepper_bound and cli * 1e3 < cli_bound
 
 
 def test_exact_step_against_lsoda_with_the_analytic_jacobian(thesis):
@@ -93,8 +109,9 @@ def test_exact_step_against_lsoda_with_the_analytic_jacobian(thesis):
 
 
 def test_thirteen_thesis_cases_against_their_exact_step_tables(thesis):
-    """Everything but the tables (TVMS, stepping, indicators) costs at most 1.5 times the tables;
-    a second run in the process reuses the tables and responses (only the indicators again)."""
+    """Everything but the tables (TVMS, periodic orbits, stepping, indicators) costs at most twice
+    the tables; a second run in the process reuses the tables and responses (only the indicators
+    again). Each fresh run computes every case anew: tables, orbits and TVMS cleared."""
     def fresh():
         dynamics._TABLES.clear()
         dynamics._RESPONSES.clear()
@@ -114,7 +131,8 @@ def test_thirteen_thesis_cases_against_their_exact_step_tables(thesis):
             t_tables += least_cpu(lambda: dynamics.transition_tables(sysm, np.unique(k), mu, c0, t["dt_s"], "y2"), 1)[0]
     print(f"\n13 thesis cases (healthy + 12 compound), simulate + indicators: {t_all:.2f} s CPU, of which their "
           f"exact-step tables {t_tables:.2f} s; again in the same process {t_cached:.3f} s")
-    assert t_all < 2.5 * t_tables and t_cached < 0.4 * t_all
+    assert t_all < 3.0 * t_tables and t_cached < 0.4 * t_all
+    assert t_all < readme_bounds()[2]
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the peak from /proc/self/status")

@@ -20,8 +20,9 @@ GOAL_S = 30.0
 
 
 def test_clean_report_cpu_is_the_readmes(tmp_path):
-    stated = re.search(r"A clean build of the thesis report .*? costs under ([\d.]+) s CPU with the compiled units and "
-                       r"the formulas cached, and under ([\d.]+) s from an empty cache", README.read_text(), flags=re.S)
+    pattern = (r"A clean build of the thesis report .*? costs under ([\d.]+) s CPU with the compiled units and the "
+               r"formulas cached, and under ([\d.]+) s from an empty cache").replace(" ", r"\s+")
+    stated = re.search(pattern, README.read_text(), flags=re.S)
     assert stated, "the README states the clean report's cost (Layout)"
     cached_bound, empty_bound = map(float, stated.groups())
     env = {**os.environ, "GEARFAULT_CACHE": str(tmp_path / "cache")}
