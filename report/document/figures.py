@@ -161,8 +161,9 @@ def _free_legends(fig):
     head room above the data (up to three times) where none is free; fig.legend()s are left
     where the figure put them. Called on every figure before it is saved. A legend's extent at
     a place is computed from the drawn figure without drawing it again: set_loc moves only the
-    legend, and head room changes only data limits (no layout engine moves an axes)."""
-    fig.canvas.draw()
+    legend, and head room changes only data limits (no layout engine moves an axes). The draw
+    lays the figure out without rasterising it (its extents are all that is read)."""
+    fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
         legend = ax.get_legend()
