@@ -2,9 +2,9 @@
 (generated/formulas.json) rendered to inline SVG with ziamath (pure Python, bundled STIX Two
 Math font; no TeX, no network), and the symbol table, whose symbol names are plain enough to
 be written as HTML text. Rendered SVGs are looked up by the hash of their LaTeX: first among
-those shipped with the package (STORED, written by ``invoke formulas``: rendering the 47 of
-the thesis catalogue costs about as much as the rest of a report), then in the user's cache,
-else rendered and cached."""
+those shipped with the package (STORED, written by ``invoke formulas``: ziamath, pure Python,
+takes many seconds for the whole catalogue), then in the user's cache, else rendered and
+cached."""
 import hashlib
 import json
 import os
