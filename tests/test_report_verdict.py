@@ -108,3 +108,11 @@ def test_every_cited_source_text_is_in_the_list():
             name = r"[A-ZÖ][a-zäöüé]+"
             for m in re.finditer(rf"\b({name})(?: et al\.|(?:, {name})*(?: & {name})?) ((?:19|20)\d\d)\b", part):
                 assert any(bibliography._cites(w, f"{m.group(1)} {m.group(2)}") for w in bibliography.WORKS), (name, part)
+
+
+def test_each_work_is_listed_once():
+    """One WORKS entry per key and per title: a work added twice would be listed twice."""
+    from gearfault.document.bibliography import WORKS
+    keys = [w[0] for w in WORKS]
+    titles = [w[3] for w in WORKS if w[3]]
+    assert len(set(keys)) == len(keys) and len(set(titles)) == len(titles)

@@ -101,8 +101,6 @@ WORKS = (
     ("Zakrajsek 1993", "J. J. Zakrajsek, D. P. Townsend, H. J. Decker", 1993,
      "An analysis of gear fault detection methods as applied to pitting fatigue failure data", "NASA TM-105950"),
     ("Zheng 2022", "Zheng, Hu, He, Xiao, Zhang", 2022, "", "Mech. Mach. Theory 175, 104958"),
-    ("Zakrajsek 1993", "J. J. Zakrajsek, D. P. Townsend, H. J. Decker", 1993,
-     "An analysis of gear fault detection methods as applied to pitting fatigue failure data", "NASA TM-105950"),
     ("ISO 53:1998", "ISO 53:1998", 1998, "Cylindrical gears for general and heavy engineering — Standard basic rack tooth profile",
      "International Organization for Standardization"),
     ("ISO 1328-1:1995", "ISO 1328-1:1995", 1995, "Cylindrical gears — ISO system of accuracy — Part 1",
