@@ -8,7 +8,7 @@
     invoke report     the thesis report into out/report
     invoke formulas   render the formula appendix's SVGs shipped with the package (after a derive/ change)
     invoke cross-check  the TVMS against ROSS's gear mesh, in its own venv (.venv-ross)
-    invoke diagnosis-validation  the diagnosis on held-out records: tests/reference_data/diagnosis_validation.json
+    invoke diagnosis-validation  the diagnosis on held-out records: tests/pinned/diagnosis_validation.json
 """
 import sys
 from pathlib import Path
@@ -104,7 +104,7 @@ def cross_check(c):
 DIAGNOSIS_RUNS = {"thesis pair": ("thesis", [], 200, 3, 12),
                   "23/41 pair, accelerometer": ("tests/studies/diagnosis_pair.toml", [], 200, 3, 12),
                   "thesis pair, ISO 1328 grade 6 teeth": ("thesis", ["errors.iso1328_grade=6"], 30, 0, 6)}
-DIAGNOSIS_VALIDATION = ROOT / "tests" / "reference_data" / "diagnosis_validation.json"
+DIAGNOSIS_VALIDATION = ROOT / "tests" / "pinned" / "diagnosis_validation.json"
 
 
 def _diagnosis_run(label):
@@ -115,13 +115,14 @@ def _diagnosis_run(label):
     v = inference.validate(st, records=records, snr=20.0, mismatch_records=mismatch, draws=draws,
                            progress=lambda m: print(f"{label}: {m}", file=sys.stderr, flush=True))
     print(f"{label}: accuracy {v['accuracy']:.3f}, coverage {v['coverage90']:.3f}, {v['cpu_s']:.0f} s CPU", flush=True)
+    v["library"].pop("path")                       # this machine's cache, not a result
     return v
 
 
 @task(help={"workers": "runs computed at once, each in its own process (default 1)"})
 def diagnosis_validation(c, workers=1):
     """Validate the diagnosis on held-out records (DIAGNOSIS_RUNS, 20 dB), write
-    tests/reference_data/diagnosis_validation.json and the README's validation tables."""
+    tests/pinned/diagnosis_validation.json and the README's validation tables."""
     import json
     from concurrent.futures import ProcessPoolExecutor
     from gearfault.analysis import inference

@@ -1,6 +1,6 @@
 """Benchmark (``invoke bench``): the diagnosis's validation on held-out records of the thesis pair
 (200 records at 20 dB: healthy, a 1.6 mm pinion crack, moderate pinion pitting), recomputed and
-compared with the run pinned in tests/reference_data/diagnosis_validation.json (the README's
+compared with the run pinned in tests/pinned/diagnosis_validation.json (the README's
 table; `invoke diagnosis-validation` writes it for every run of tasks.DIAGNOSIS_RUNS); the check
 of issue 26: the fault type right and the 90 % interval holding the true severity in about 90 %
 of the records."""
@@ -13,7 +13,7 @@ from gearfault.analysis import inference
 
 pytestmark = pytest.mark.bench
 
-PINNED = Path(__file__).resolve().parent / "reference_data" / "diagnosis_validation.json"
+PINNED = Path(__file__).resolve().parent / "pinned" / "diagnosis_validation.json"
 
 
 def test_thesis_validation_is_the_pinned_one(thesis):

@@ -104,12 +104,12 @@ def test_validate_and_missing_record_are_refused_in_one_line():
 
 def test_readme_validation_tables_are_the_pinned_runs():
     """The README's validation and mismatch tables are those of the runs pinned in
-    tests/reference_data/diagnosis_validation.json (written by `invoke diagnosis-validation`,
+    tests/pinned/diagnosis_validation.json (written by `invoke diagnosis-validation`,
     recomputed by tests/test_bench_inference.py)."""
     import json
     from pathlib import Path
     root = Path(__file__).resolve().parent
-    runs = json.loads((root / "reference_data" / "diagnosis_validation.json").read_text())
+    runs = json.loads((root / "pinned" / "diagnosis_validation.json").read_text())
     readme = (root.parent / "README.md").read_text()
     assert inference.summary_markdown(runs) in readme
     assert inference.mismatch_markdown(runs) in readme
