@@ -233,9 +233,9 @@ def metrics(average, teeth):
     return out
 
 
-def envelope_spectrum(residual, teeth):
-    """(orders, amplitudes): the one-sided amplitude spectrum, per shaft order, of the envelope
-    of the residual band-passed around the mesh harmonics (module doc)."""
+def envelope(residual, teeth):
+    """|analytic signal| of the residual band-passed to |k - hZ| <= Z/2 about the mesh harmonics,
+    k > SHAFT_ORDERS (module doc)."""
     from scipy import signal as sp
     q = residual.size
     k = _orders(q)
@@ -243,8 +243,14 @@ def envelope_spectrum(residual, teeth):
     for m in _mesh_orders(q, teeth):
         band |= np.abs(k - m) <= teeth / 2
     band &= k > SHAFT_ORDERS
-    env = np.abs(sp.hilbert(_keep(residual, band)))
-    return k, signals.spectrum(env, 1.0 / q)[1]
+    return np.abs(sp.hilbert(_keep(residual, band)))
+
+
+def envelope_spectrum(residual, teeth):
+    """(orders, amplitudes): the one-sided amplitude spectrum, per shaft order, of the envelope
+    of the residual band-passed around the mesh harmonics (``envelope``; module doc)."""
+    q = residual.size
+    return _orders(q), signals.spectrum(envelope(residual, teeth), 1.0 / q)[1]
 
 
 def analyse(x, rate_Hz, shaft_Hz, teeth, samples=None, tracked=None):
