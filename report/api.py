@@ -416,7 +416,7 @@ def _write_svg(path, svg):
 
 
 def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, draws=12, tacho=None,
-             tacho_column=None, tacho_member=None, report=None, validate=None, progress=None):
+             tacho_column=None, tacho_member=None, report=None, validate=None, progress=None, tacho_angle_deg=0.0):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -428,7 +428,8 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     the signal (samples, or a file with ``tacho_column``; ``tacho_column`` alone: a channel of the
     signal's file) of ``tacho_member`` (default the driving member); the record is order-tracked
     (condition.OrderTracker) and ``speed_Hz``, optional then, the tacho's mean (a stated one must
-    agree within TACHO_SPEED_TOLERANCE). With ``snr_dB`` (the record's SNR), ``inference``: the
+    agree within TACHO_SPEED_TOLERANCE); ``tacho_angle_deg``: the tacho member's angle at its
+    pulse past the engagement of its tooth 0 (locates the faulty tooth). With ``snr_dB`` (the record's SNR), ``inference``: the
     posterior over the fault hypotheses and their severity posteriors of analysis.inference (a
     library of ``draws`` simulated records per severity node, cached), on the order-tracked record
     when there is a tacho; ``validate`` (a number of records, with ``snr_dB``): also
@@ -437,7 +438,9 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     (document.diagnosis_report, HTML and PDF; with an inference, beside the record its most
     probable hypothesis' best match simulated at the record's rate; with a validation, its
     figures), checked before any work; ``progress(message)`` reports its steps."""
+    from gearfault.analysis import tooth_location
     from gearfault.engine import condition, recording
+    tooth_location.check_angle(tacho_angle_deg)
     if validate is not None:
         if snr_dB is None:
             raise StudyError("--validate: with a record it needs --snr-dB (snr_dB), the SNR of the records to validate on")
@@ -491,7 +494,8 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
         from gearfault.analysis import inference
         tracked = None if tracker is None else {m: (tracker, teeth[member] / z) for m, z in teeth.items()}
         out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, tracked=tracked,
-                                           progress=progress)
+                                           progress=progress, tacho_member=None if tracker is None else member,
+                                           tacho_angle_deg=tacho_angle_deg)
         if validate is not None:
             at = study.with_values({"dynamics.input_speed_Hz": inference.library_speed(study, speed_Hz)})
             out["validation"] = inference.validate(at, records=validate, snr=snr_dB, rate_Hz=rate_Hz,

@@ -147,6 +147,9 @@ def _parser():
     g.add_argument("--tacho-column", metavar="NAME", help="the tacho's channel (of --tacho, or else of --signal's file)")
     g.add_argument("--tacho-member", choices=("pinion", "gear"), help="the member the tacho pulses once per revolution "
                                                                        "of (default: the driving member)")
+    g.add_argument("--tacho-angle-deg", dest="tacho_angle_deg", type=float, default=0.0, metavar="DEG",
+                   help="the tacho member's angle at its pulse past the engagement of its tooth 0 (default 0): "
+                        "locates the faulty tooth")
     g.add_argument("--snr-dB", dest="snr_db", type=float, metavar="DB",
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
     g.add_argument("--report", metavar="DIR", help="also write the diagnosis report (HTML, PDF, JSON) into DIR: new, "
@@ -512,7 +515,7 @@ def _diagnose(args, st):
     r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db, tacho=tacho,
                      tacho_column=tacho_column, tacho_member=args.tacho_member, report=args.report,
                      validate=args.records if args.validate else None,
-                     progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+                     progress=lambda msg: print(msg, file=sys.stderr, flush=True), tacho_angle_deg=args.tacho_angle_deg)
     r.pop("signals")
     if args.json:
         _print_json({"study": st.label, "signal": args.signal, **r})
@@ -539,6 +542,9 @@ def _diagnose(args, st):
             sev = inf["hypotheses"][name]["severity"]
             shown = (f"   {sev['label']}: {sev['estimate']:.3g} {sev['unit']}, 90 % interval "
                      f"[{sev['interval90'][0]:.3g}, {sev['interval90'][1]:.3g}]") if sev else ""
+            tooth = inf["hypotheses"][name].get("tooth") or {}
+            if tooth.get("index") is not None:
+                shown += f"   tooth {tooth['index']} (p {tooth['confidence']:.3f})"
             print(f"  {name:<22}{p:10.4f}{shown}")
         print("  drivers (z against the healthy model): " + ", ".join(
             f"{d['feature']} ({d['member']}) {d['z']:+.1f}" for d in inf["drivers"][:4]))

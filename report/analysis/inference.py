@@ -244,9 +244,7 @@ def indistinguishable(log_ev):
     return [[a, b] for i, a in enumerate(near) for b in near[i + 1:]]
 
 
-NOTES = ("The tooth is not identified: the indicators are phase-free (a once-per-revolution tacho would let the angle of "
-         "the residual's peak locate it; not implemented).",
-         "Compound crack-pitting faults and the crack start are not in the library: a compound fault is explained by its "
+NOTES = ("Compound crack-pitting faults and the crack start are not in the library: a compound fault is explained by its "
          "dominant part.",
          "Pitting levels are the presets (slight 4, moderate 7, severe 14 pits): the pitting posterior is over those "
          "three levels.")
@@ -279,7 +277,7 @@ def _check_snr(snr):
 
 
 def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tracked=None, selected=None, progress=None,
-          cache=True, crack_nodes=lib_mod.CRACK_NODES):
+          cache=True, crack_nodes=lib_mod.CRACK_NODES, tacho_member=None, tacho_angle_deg=0.0):
     """The fault hypotheses' probabilities, severity posteriors and drivers of a record at
     rate_Hz, driving speed speed_Hz, stated SNR ``snr`` dB (module doc; the returned dict is the
     diagnosis interface: "most_probable", "probability_healthy", "hypotheses", "drivers",
@@ -287,19 +285,29 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tra
     {name: probability}; "snr_driving_dB": ``snr_dB`` of the record about the driving member, a
     lower bound; None without noise). ``tracked``: {member: (condition.OrderTracker, revolutions
     per tacho revolution)} of an order-tracked record (speed_Hz its mean): each member's average is
-    then of the whole revolutions the window holds at speed_Hz, as in the library."""
+    then of the whole revolutions the window holds at speed_Hz, as in the library; the faulty
+    tooth (analysis.tooth_location, on all the tacho's revolutions of ``tacho_member``, its pulse
+    ``tacho_angle_deg`` past its tooth 0) is each faulty hypothesis' "tooth"."""
+    from gearfault.analysis import tooth_location
     _check_snr(snr)
+    tooth_location.check_angle(tacho_angle_deg)
     x = np.asarray(x, dtype=float).ravel()
     speed_lib = library_speed(study, speed_Hz)
     window = window_of(study, x, rate_Hz, speed_lib, window_s)
     part = lib_mod.first(x, rate_Hz, window)
-    tracked = lib_mod.windowed(tracked, study, speed_Hz, window)
-    y = lib_mod.features(part, rate_Hz, study, speed_Hz, tracked)
+    windowed = lib_mod.windowed(tracked, study, speed_Hz, window)
+    y = lib_mod.features(part, rate_Hz, study, speed_Hz, windowed)
     base = study.with_values({"dynamics.input_speed_Hz": speed_lib})
     lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
                                       progress=progress, cache=cache, crack_nodes=crack_nodes)
-    return result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz,
-                                                          None if tracked is None else tracked[study["pair.driving"]]))
+    out = result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz,
+                                                         None if windowed is None else windowed[study["pair.driving"]]))
+    teeth, notes = tooth_location.hypotheses(base, out["hypotheses"], rate_Hz, tracked,
+                                             tacho_member or study["pair.driving"], tacho_angle_deg)
+    for name, tooth in teeth.items():
+        out["hypotheses"][name]["tooth"] = tooth
+    out["notes"] = notes + out["notes"]
+    return out
 
 
 def result(lib, info, y, snr, window, snr_driving=None):
