@@ -43,3 +43,31 @@ def test_a_cached_diagnosis_takes_seconds(thesis):
     print(f"cached diagnosis: {cpu:.2f} s CPU; library {out['library']}")
     assert out["library"]["cached"] and out["most_probable"] == "crack (pinion)"
     assert cpu <= 10.0
+
+
+def test_a_cached_diagnosis_with_a_tacho_locates_the_tooth(thesis):
+    """A 1.6 mm pinion crack on tooth 5 (the tooth-0 record 5 mesh periods later: tests/test_tooth_location.py),
+    replayed at +-2 % speed with 20 dB noise and a tacho on the pinion, diagnosed through api.diagnose
+    with the library cached: the crack, on tooth 5, in at most 10 s CPU."""
+    import time
+
+    import numpy as np
+
+    from gearfault.analysis import diagnosis_library as library
+    from gearfault.api import diagnose
+    from gearfault.engine import replay
+    f_p = 20.0 * 48 / 19
+    y, rate = library.record(thesis.with_values({**library.HEALTHY, "fault.crack_mm": 1.6,
+                                                 "measurement.sample_rate_Hz": 50000.0}), 1 / f_p)
+    Y = np.fft.rfft(y)
+    Y[-1] = 0.0
+    y5 = np.fft.irfft(Y * np.exp(-2j * np.pi * np.fft.rfftfreq(y.size, 1 / rate) * 5 / (19 * f_p)), n=y.size)
+    x, tacho = replay.replay(y5, rate, 1.0, f_p, variation=0.02, variation_Hz=1.0, snr_dB=20, seed=3)
+    diagnose(thesis, x, rate, tacho=tacho, tacho_member="pinion", snr_dB=20)      # builds or reads the library
+    start = time.process_time()
+    inf = diagnose(thesis, x, rate, tacho=tacho, tacho_member="pinion", snr_dB=20)["inference"]
+    cpu = time.process_time() - start
+    print(f"cached diagnosis with a tacho: {cpu:.2f} s CPU")
+    assert inf["library"]["cached"] and inf["most_probable"] == "crack (pinion)"
+    assert inf["hypotheses"]["crack (pinion)"]["tooth"]["index"] == 5
+    assert cpu <= 10.0
