@@ -28,6 +28,7 @@ WORKS = (
     ("Lewicki 1997", "D. G. Lewicki, R. Ballarini", 1997, "Effect of rim thickness on gear crack propagation path",
      "J. Mech. Des. 119(1), 88–95"),
     ("Kass 1995", "R. E. Kass, A. E. Raftery", 1995, "Bayes factors", "J. Am. Stat. Assoc. 90(430), 773–795"),
+    ("Turin 1960", "G. L. Turin", 1960, "An introduction to matched filters", "IRE Trans. Inf. Theory 6(3), 311–329"),
     ("Lebold 2000", "M. Lebold, K. McClintic, R. Campbell, C. Byington, K. Maynard", 2000,
      "Review of vibration analysis methods for gearbox diagnostics and prognostics",
      "Proc. 54th Meeting of the Society for Machinery Failure Prevention Technology, 623–634"),
