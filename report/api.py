@@ -416,7 +416,8 @@ def _write_svg(path, svg):
 
 
 def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, draws=12, tacho=None,
-             tacho_column=None, tacho_member=None, report=None, validate=None, progress=None, tacho_angle_deg=0.0):
+             tacho_column=None, tacho_member=None, report=None, validate=None, progress=None, tacho_angle_deg=0.0,
+             workers=None, scheduler=None):
     """Condition-monitoring indicators of a vibration record of the study's pair (measured, or a
     simulated ``Simulation.measured`` signal): ``signal`` is a file (engine.recording: CSV, NPZ,
     MAT, WAV, Parquet; ``column`` names its channel) or the samples, at ``rate_Hz``, the driving
@@ -437,10 +438,14 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     record's rate and SNR. ``report``: a folder to write the diagnosis report into
     (document.diagnosis_report, HTML and PDF; with an inference, beside the record its most
     probable hypothesis' best match simulated at the record's rate; with a validation, its
-    figures), checked before any work; ``progress(message)`` reports its steps."""
+    figures), checked before any work; ``progress(message)`` reports its steps. ``workers`` or
+    ``scheduler``: a library not cached is built on Dask (sweep.cluster.mapper: an embedded
+    LocalCluster of that many workers, or the scheduler at that address), the same records as
+    the serial build."""
     from gearfault.analysis import tooth_location
     from gearfault.engine import condition, recording
     tooth_location.check_angle(tacho_angle_deg)
+    mapper = library_mapper(workers, scheduler)
     if validate is not None:
         if snr_dB is None:
             raise StudyError("--validate: with a record it needs --snr-dB (snr_dB), the SNR of the records to validate on")
@@ -495,17 +500,29 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
         tracked = None if tracker is None else {m: (tracker, teeth[member] / z) for m, z in teeth.items()}
         out["inference"] = inference.infer(study, x, rate_Hz, speed_Hz, snr_dB, draws=draws, tracked=tracked,
                                            progress=progress, tacho_member=None if tracker is None else member,
-                                           tacho_angle_deg=tacho_angle_deg)
+                                           tacho_angle_deg=tacho_angle_deg, mapper=mapper)
         if validate is not None:
             at = study.with_values({"dynamics.input_speed_Hz": inference.library_speed(study, speed_Hz)})
             out["validation"] = inference.validate(at, records=validate, snr=snr_dB, rate_Hz=rate_Hz,
-                                                   window_s=out["inference"]["window_s"], draws=draws, progress=progress)
+                                                   window_s=out["inference"]["window_s"], draws=draws, progress=progress,
+                                                   mapper=mapper)
     if report is not None:
         simulated = _best_match(study, out) if "inference" in out else None
         source = os.fspath(signal) if _is_file(signal) else "(array)"
         out["report"] = str(diagnosis_report.write(report, study, out, x, source, simulated,
                                                    progress=progress or (lambda message: None)))
     return out
+
+
+def library_mapper(workers=None, scheduler=None):
+    """The diagnosis library's build mapper: None (serial) without ``workers`` and ``scheduler``,
+    else sweep.cluster.mapper (Dask); ``workers`` checked (an integer in [1, MAX_WORKERS])."""
+    if workers is None and scheduler is None:
+        return None
+    from gearfault.sweep import cluster
+    if workers is not None:
+        workers = arguments.number("--workers", workers, 1, cluster.MAX_WORKERS, kind="int")
+    return cluster.mapper(workers or 1, scheduler)
 
 
 def _best_match(study, diagnosis):

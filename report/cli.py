@@ -150,6 +150,9 @@ def _parser():
     g.add_argument("--tacho-angle-deg", dest="tacho_angle_deg", type=float, default=0.0, metavar="DEG",
                    help="the tacho member's angle at its pulse past the engagement of its tooth 0 (default 0): "
                         "locates the faulty tooth")
+    g.add_argument("--workers", type=int, metavar="N", help="build a library not cached on an embedded Dask "
+                                                            "LocalCluster of N workers")
+    g.add_argument("--scheduler", metavar="ADDRESS", help="build a library not cached on this Dask scheduler")
     g.add_argument("--snr-dB", dest="snr_db", type=float, metavar="DB",
                    help="the record's signal-to-noise ratio: also infer the fault from a simulated library")
     g.add_argument("--report", metavar="DIR", help="also write the diagnosis report (HTML, PDF, JSON) into DIR: new, "
@@ -515,7 +518,8 @@ def _diagnose(args, st):
     r = api.diagnose(st, args.signal, args.rate_hz, args.speed_hz, args.column, args.snr_db, tacho=tacho,
                      tacho_column=tacho_column, tacho_member=args.tacho_member, report=args.report,
                      validate=args.records if args.validate else None,
-                     progress=lambda msg: print(msg, file=sys.stderr, flush=True), tacho_angle_deg=args.tacho_angle_deg)
+                     progress=lambda msg: print(msg, file=sys.stderr, flush=True), tacho_angle_deg=args.tacho_angle_deg,
+                     workers=args.workers, scheduler=args.scheduler)
     r.pop("signals")
     if args.json:
         _print_json({"study": st.label, "signal": args.signal, **r})
@@ -555,10 +559,12 @@ def _diagnose(args, st):
 
 
 def _validate(args, st):
+    from gearfault import api
     from gearfault.analysis import inference
     snr = 20.0 if args.snr_db is None else args.snr_db
     v = inference.validate(st, records=args.records, snr=snr, rate_Hz=args.rate_hz or 50000.0,
-                           progress=lambda m: print(m, file=sys.stderr, flush=True))
+                           progress=lambda m: print(m, file=sys.stderr, flush=True),
+                           mapper=api.library_mapper(args.workers, args.scheduler))
     if args.json:
         _print_json({"study": st.label, **v})
         return

@@ -16,6 +16,9 @@ vectors; cached per study under the user's cache.
   ``window_s`` (engine.condition; Lebold et al. 2000; Zakrajsek, Townsend & Decker 1993): log FM4,
   log NA4, log M6A, log energy ratio, log sideband level factor and log RMS(residual) /
   RMS(average) (all scale-free: no sensor gain is assumed).
+* Build (``build``): one task per record (``draw``), mapped serially or by the caller's mapper
+  (e.g. sweep.cluster.mapper, on Dask): each record's seed is fixed by its place in the library,
+  so the result does not depend on where it ran.
 * Cache (``load_or_build``): one .npz per (study physics, rate, window, SNR bin, grid, draws,
   code: the generated source hash and LIBRARY_VERSION) under <cache root>/diagnosis/, written
   atomically (a temporary file renamed).
@@ -157,34 +160,49 @@ def draw_features(study, rate_Hz, window_s, snr_range, seed):
     return features(first(y, rate, window_s), rate, st, speed)
 
 
-def build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, seed=0, selected=None, progress=None,
-          crack_nodes=CRACK_NODES):
-    """{"names", "kinds", "members", "keys", "nodes": [[severity]], "features": [array (nodes,
-    draws, p)], "draws", "cpu_s"}: the library of the study (module doc), ``draws`` records per
-    node (``healthy_draws``, default 3 draws, at the healthy node); ``selected``: the hypothesis
-    names to build (default all); ``crack_nodes``: fractions of q_max."""
+def draw(task):
+    """(feature vector, CPU s) of one library record: task = (study, rate_Hz, window_s, snr_range,
+    seed), ``draw_features``'s arguments (a picklable task: it may run on another process)."""
     start = time.process_time()
+    return draw_features(*task), time.process_time() - start
+
+
+def serial(fn, tasks, progress=None):
+    """[fn(task)] in order, ``progress(message)`` every twentieth: ``build``'s default mapper."""
+    out, step = [], max(1, len(tasks) // 20)
+    for i, task in enumerate(tasks):
+        out.append(fn(task))
+        if progress and ((i + 1) % step == 0 or i + 1 == len(tasks)):
+            progress(f"diagnosis library: record {i + 1}/{len(tasks)}")
+    return out
+
+
+def build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, seed=0, selected=None, progress=None,
+          crack_nodes=CRACK_NODES, mapper=None):
+    """{"names", "kinds", "members", "keys", "nodes": [[severity]], "features": [array (nodes,
+    draws, p)], "draws", "cpu_s" (the records' CPU time, wherever they ran)}: the library of the
+    study (module doc), ``draws`` records per node (``healthy_draws``, default 3 draws, at the
+    healthy node); ``selected``: the hypothesis names to build (default all); ``crack_nodes``:
+    fractions of q_max; ``mapper(fn, tasks, progress)``: [fn(task)] in order (default ``serial``)."""
     snr_range = snr_bin(snr)
     hyps = [h for h in hypotheses(study, crack_nodes) if selected is None or h[0] in selected]
-    total = sum(len(h[4]) for h in hyps)
     out = {"names": [], "kinds": [], "members": [], "keys": [], "nodes": [], "features": []}
-    done = 0
+    tasks, shapes = [], []
     for h, (name, kind, member, key, nodes) in enumerate(hyps):
         n = (healthy_draws or 3 * draws) if kind == "healthy" else draws
-        rows = []
         for k, (_, values) in enumerate(nodes):
             st = study.with_values(values) if values else study
-            rows.append([draw_features(st, rate_Hz, window_s, snr_range, seed * 1_000_003 + h * 10_007 + k * 101 + d)
-                         for d in range(n)])
-            done += 1
-            if progress:
-                progress(f"diagnosis library: {name} node {k + 1}/{len(nodes)} ({done}/{total} nodes)")
+            tasks += [(st, rate_Hz, window_s, snr_range, seed * 1_000_003 + h * 10_007 + k * 101 + d) for d in range(n)]
+        shapes.append((len(nodes), n))
         for field, value in zip(("names", "kinds", "members", "keys"), (name, kind, member, key)):
             out[field].append(value)
         out["nodes"].append([s for s, _ in nodes])
-        out["features"].append(np.array(rows))
-    out.update({"draws": int(sum(f.shape[0] * f.shape[1] for f in out["features"])),
-                "cpu_s": time.process_time() - start})
+    results = (mapper or serial)(draw, tasks, progress)
+    at = 0
+    for nodes, n in shapes:
+        out["features"].append(np.array([r[0] for r in results[at:at + nodes * n]]).reshape(nodes, n, -1))
+        at += nodes * n
+    out.update({"draws": len(tasks), "cpu_s": float(sum(r[1] for r in results))})
     return out
 
 
@@ -227,10 +245,10 @@ def _load(path):
 
 
 def load_or_build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, seed=0, selected=None, progress=None,
-                  cache=True, crack_nodes=CRACK_NODES):
+                  cache=True, crack_nodes=CRACK_NODES, mapper=None):
     """(library, {"path", "cached", "draws", "cpu_s"}): the cached library of these settings, or
-    a new one built (``build``) and cached; ``cache=False`` builds without reading or writing. The
-    study's own fault keys are reset to HEALTHY first."""
+    a new one built (``build``, on ``mapper``) and cached; ``cache=False`` builds without reading
+    or writing. The study's own fault keys are reset to HEALTHY first."""
     if not isinstance(draws, int) or isinstance(draws, bool) or not 3 <= draws <= 1000:
         raise StudyError(f"draws = {draws!r}: must be an integer in [3, 1000] (records per severity node)", value=draws)
     study = study.with_values(HEALTHY)
@@ -241,7 +259,7 @@ def load_or_build(study, rate_Hz, window_s, snr, draws=12, healthy_draws=None, s
             return lib, {"path": str(path), "cached": True, "draws": lib["draws"], "cpu_s": lib["cpu_s"]}
         except (OSError, ValueError, KeyError):
             warnings.warn(f"diagnosis library {path} unreadable: rebuilt")
-    lib = build(study, rate_Hz, window_s, snr, draws, healthy_draws, seed, selected, progress, crack_nodes)
+    lib = build(study, rate_Hz, window_s, snr, draws, healthy_draws, seed, selected, progress, crack_nodes, mapper)
     if cache:
         _save(path, lib)
     return lib, {"path": str(path) if cache else "", "cached": False, "draws": lib["draws"], "cpu_s": lib["cpu_s"]}

@@ -277,7 +277,7 @@ def _check_snr(snr):
 
 
 def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tracked=None, selected=None, progress=None,
-          cache=True, crack_nodes=lib_mod.CRACK_NODES, tacho_member=None, tacho_angle_deg=0.0):
+          cache=True, crack_nodes=lib_mod.CRACK_NODES, tacho_member=None, tacho_angle_deg=0.0, mapper=None):
     """The fault hypotheses' probabilities, severity posteriors and drivers of a record at
     rate_Hz, driving speed speed_Hz, stated SNR ``snr`` dB (module doc; the returned dict is the
     diagnosis interface: "most_probable", "probability_healthy", "hypotheses", "drivers",
@@ -287,7 +287,8 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tra
     per tacho revolution)} of an order-tracked record (speed_Hz its mean): each member's average is
     then of the whole revolutions the window holds at speed_Hz, as in the library; the faulty
     tooth (analysis.tooth_location, on all the tacho's revolutions of ``tacho_member``, its pulse
-    ``tacho_angle_deg`` past its tooth 0) is each faulty hypothesis' "tooth"."""
+    ``tacho_angle_deg`` past its tooth 0) is each faulty hypothesis' "tooth"; ``mapper``: the
+    library's build mapper (diagnosis_library.build; e.g. sweep.cluster.mapper, on Dask)."""
     from gearfault.analysis import tooth_location
     _check_snr(snr)
     tooth_location.check_angle(tacho_angle_deg)
@@ -299,7 +300,7 @@ def infer(study, x, rate_Hz, speed_Hz, snr, window_s=None, draws=12, seed=0, tra
     y = lib_mod.features(part, rate_Hz, study, speed_Hz, windowed)
     base = study.with_values({"dynamics.input_speed_Hz": speed_lib})
     lib, info = lib_mod.load_or_build(base, rate_Hz, window, snr, draws, seed=seed, selected=selected,
-                                      progress=progress, cache=cache, crack_nodes=crack_nodes)
+                                      progress=progress, cache=cache, crack_nodes=crack_nodes, mapper=mapper)
     out = result(prepare(lib), info, y, snr, window, snr_dB(part, rate_Hz, speed_Hz,
                                                          None if windowed is None else windowed[study["pair.driving"]]))
     teeth, notes = tooth_location.hypotheses(base, out["hypotheses"], rate_Hz, tracked,
@@ -358,7 +359,8 @@ def held_out(study, values, rate_Hz, window, snr, seed):
 
 
 def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=12, seed=1, cases=None,
-             mismatch_records=3, progress=None, cache=True, crack_nodes=lib_mod.CRACK_NODES, healthy_draws=None):
+             mismatch_records=3, progress=None, cache=True, crack_nodes=lib_mod.CRACK_NODES, healthy_draws=None,
+             mapper=None):
     """Held-out validation of ``infer`` on the study's library (``records`` records spread over
     ``cases``, default ``acceptance_cases``; SNR drawn in snr's bin): {"records", "labels",
     "confusion" (rows: truth, columns: most probable, in "labels" order), "accuracy",
@@ -368,7 +370,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     "coverage90_by_kind", "mismatch": [{"option" ("key = value"), "truth", "true_severity",
     "most_probable", "probability_truth", "estimate", "interval90", "covered"}] (``mismatch_records``
     records per MISMATCH option of the crack case), "seeds", "snr_dB", "snr_bin_dB", "window_s",
-    "cases", "library", "calibration", "cpu_s"}."""
+    "cases", "library", "calibration", "cpu_s"}; ``mapper``: as ``infer``'s."""
     start = time.process_time()
     _check_snr(snr)
     if isinstance(records, bool) or not isinstance(records, int) or not 1 <= records <= 100000:
@@ -377,7 +379,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
     speed = study["dynamics.input_speed_Hz"]
     window = window_s or 2.0 / min(f for f, _ in lib_mod.members(study, speed).values())
     lib, info = lib_mod.load_or_build(study, rate_Hz, window, snr, draws, healthy_draws, seed=0, progress=progress,
-                                      cache=cache, crack_nodes=crack_nodes)
+                                      cache=cache, crack_nodes=crack_nodes, mapper=mapper)
     pred = predictive(prepare(lib))
     cases = cases or acceptance_cases(study)
     labels = list(lib["names"])

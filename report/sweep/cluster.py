@@ -230,3 +230,39 @@ def _failed(future, describe, kept):
         raise SweepError(f"{describe(future)}: cannot write it ({err.strerror or _reason(err)}"
                          f"{': ' + str(err.filename) if err.filename else ''}); {kept}")
     raise err
+
+
+def mapper(workers=1, scheduler=None):
+    """``map(fn, tasks, progress)`` -> [fn(task)] in task order, computed on Dask: the scheduler at
+    ``scheduler`` (``connect``), else an embedded LocalCluster of ``workers`` processes
+    (``start_local``), opened for the call and closed after it; a task's error is raised as it
+    is (analysis.diagnosis_library.build's mapper)."""
+    def run(fn, tasks, progress=None):
+        from dask.distributed import as_completed
+        local = None
+        if scheduler is not None:
+            client = connect(scheduler)
+        else:
+            local, client = start_local(workers)
+        futures = []
+        try:
+            futures = client.map(fn, tasks, pure=False, retries=3)
+            where = {f.key: i for i, f in enumerate(futures)}
+            out, step = [None] * len(tasks), max(1, len(tasks) // 20)
+            for done, future in enumerate(as_completed(futures, loop=client.loop), 1):
+                out[where[future.key]] = future.result()
+                future.release()
+                if progress and (done % step == 0 or done == len(tasks)):
+                    progress(f"diagnosis library: record {done}/{len(tasks)} (Dask)")
+            return out
+        finally:
+            with _quiet():
+                if futures:
+                    try:
+                        client.cancel(futures)
+                    except Exception:       # the scheduler may be gone already
+                        pass
+                client.close()
+                if local is not None:
+                    local.close()
+    return run
