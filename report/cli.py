@@ -9,8 +9,9 @@
     gearfault report [--study ...] [--set ...] [--out DIR] [--format html,pdf] [--no-cache]
     gearfault sweep SPEC.toml --out DIR [--workers N | --scheduler ADDRESS]; gearfault sweep --summary DIR
     gearfault diagnose --signal FILE --rate-Hz R (--speed-Hz S | --tacho FILE[:COLUMN]) [--study ...] [--column NAME]
-                       [--snr-dB DB [--validate [--records N]]] [--report DIR] [--json]
-    gearfault diagnose --validate [--study ...] [--records N] [--snr-dB DB] [--json]
+                       [--tacho-member M] [--tacho-angle-deg A] [--snr-dB DB [--validate [--records N]]]
+                       [--workers N | --scheduler ADDRESS] [--report DIR] [--json]
+    gearfault diagnose --validate [--study ...] [--records N] [--snr-dB DB] [--workers N | --scheduler ADDRESS] [--json]
     gearfault keys [--json | --markdown]                  the study keys: unit, allowed, default, meaning
     gearfault init [PATH] [--from STUDY]                  a commented starter study
     gearfault --version
