@@ -1,9 +1,9 @@
-"""The faulty tooth located with a tacho (analysis.tooth_location): a simulated 1.6 mm pinion crack
-of the thesis pair on tooth k — the tooth-0 record k mesh periods later, which a crack on tooth
-k is (the periodic steady state of a model whose only angle dependence is k_m; no tooth errors)
-— replayed at a speed varying +-5 % with 20 dB noise and a tacho on the pinion, is located on
-tooth k; a stated tacho angle moves the index by as many teeth; the gear is not located with a
-tacho on the pinion, no tooth without a tacho. The signature's origin is checked against the
+"""The faulty tooth located with a tacho (analysis.tooth_location): a simulated 1.6 mm crack of
+the thesis pinion (or gear) on tooth k — the tooth-0 record k mesh periods later, which a crack
+on tooth k is (the periodic steady state of a model whose only angle dependence is k_m; no tooth
+errors) — replayed at a speed varying +-5 % with 20 dB noise and a tacho on the faulty member,
+is located on tooth k; a stated tacho angle moves the index by as many teeth; the other member
+is not located, no tooth without a tacho. The signature's origin is checked against the
 stiffness model's: its envelope peaks while tooth 0 is in mesh (engine.tvms.fault_in_mesh)."""
 import numpy as np
 import pytest
@@ -16,8 +16,10 @@ from gearfault.engine.keys import StudyError
 from gearfault_cli import assert_one_line_error, run
 
 SPEED = 20.0                 # the gear (driving, 48T)
-F_P = SPEED * 48 / 19        # the pinion (19T, faulty)
+F_P = SPEED * 48 / 19        # the pinion (19T)
 CRACK = {**lib_mod.HEALTHY, "fault.gear": "pinion", "fault.crack_mm": 1.6}
+WIDTH = 0.01                 # the tacho's Gaussian pulse (revolutions): it triggers at its mid level,
+TRIGGER_DEG = 360.0 * (1 - WIDTH * np.sqrt(2 * np.log(2)))     # this far past the pulse's centre (tooth 0)
 
 
 def hyps():
@@ -45,14 +47,17 @@ def on_tooth(y, rate, k):
     """The record of the crack on tooth k: y k mesh periods later (Fourier shift of the period)."""
     Y = np.fft.rfft(y)
     Y[-1] = 0.0
-    return np.fft.irfft(Y * np.exp(-2j * np.pi * np.fft.rfftfreq(y.size, 1 / rate) * k / (19 * F_P)), n=y.size)
+    return np.fft.irfft(Y * np.exp(-2j * np.pi * np.fft.rfftfreq(y.size, 1 / rate) * k / (48 * SPEED)), n=y.size)
 
 
-def tracked(y, rate, k, seed):
-    x, tacho = replay.replay(on_tooth(y, rate, k), rate, 1.0, F_P, variation=0.05, variation_Hz=1.0, snr_dB=20,
-                             seed=seed)
+def tracked(y, rate, k, seed, member="pinion"):
+    """{member: (tracker, ratio)} of the crack record on tooth k replayed with a tacho on ``member``."""
+    f = F_P if member == "pinion" else SPEED
+    x, tacho = replay.replay(on_tooth(y, rate, k), rate, 1.0, f, variation=0.05, variation_Hz=1.0, snr_dB=20,
+                             seed=seed, width=WIDTH)
     tracker = condition.OrderTracker(x, rate, condition.pulse_times(tacho, rate))
-    return {"pinion": (tracker, 1.0), "gear": (tracker, 19 / 48)}
+    ratio = {"pinion": 1.0, "gear": 19 / 48} if member == "pinion" else {"pinion": 48 / 19, "gear": 1.0}
+    return {m: (tracker, r) for m, r in ratio.items()}
 
 
 @pytest.mark.parametrize("k", [3, 11])
@@ -60,15 +65,26 @@ def test_the_crack_is_located_on_its_tooth(period, k):
     study, y, rate = period
     entries = with_probability(hyps(), "crack (pinion)")
     at = tracked(y, rate, k, seed=k)
-    teeth, notes = tooth_location.hypotheses(study, entries, rate, at, "pinion")
+    teeth, notes = tooth_location.hypotheses(study, entries, rate, at, "pinion", TRIGGER_DEG)
     tooth = teeth["crack (pinion)"]
     assert tooth["index"] == k and tooth["confidence"] > 0.9, tooth
     assert tooth["angle_deg"] == pytest.approx(360 * k / 19) and len(tooth["posterior"]) == 19
     assert teeth["crack (gear)"]["index"] is None and "tacho is on the pinion" in teeth["crack (gear)"]["reason"]
     assert "healthy" not in teeth and "located on the pinion only" in notes[0]
     # a tacho pulsing 4 teeth past tooth 0's engagement: the same burst is 4 teeth further on
-    shifted, _ = tooth_location.hypotheses(study, entries, rate, at, "pinion", tacho_angle_deg=360 * 4 / 19)
+    shifted, _ = tooth_location.hypotheses(study, entries, rate, at, "pinion", (TRIGGER_DEG + 360 * 4 / 19) % 360)
     assert shifted["crack (pinion)"]["index"] == (k + 4) % 19
+
+
+def test_a_gear_crack_is_located_with_a_tacho_on_the_gear(thesis):
+    study = thesis.with_values({"measurement.sample_rate_Hz": 20000.0})
+    gear = {**CRACK, "fault.gear": "gear"}
+    y, rate = lib_mod.record(study.with_values(gear), 1 / SPEED)
+    entries = with_probability(hyps(), "crack (gear)")
+    teeth, _ = tooth_location.hypotheses(study, entries, rate, tracked(y, rate, 30, 7, member="gear"), "gear",
+                                         TRIGGER_DEG)
+    assert teeth["crack (gear)"]["index"] == 30 and teeth["crack (gear)"]["confidence"] > 0.9, teeth["crack (gear)"]
+    assert teeth["crack (pinion)"]["index"] is None
 
 
 def test_without_a_tacho_no_tooth(period):

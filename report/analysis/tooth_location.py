@@ -8,10 +8,11 @@ against the model's signature of the fault, shifted tooth by tooth.
   (``tacho_angle_deg``) past the engagement of its tooth 0, so sample q of the member's
   order-tracked average (whole revolutions from the first pulse; Q per revolution) lies at the
   angle alpha + q / Q revolutions.
-* Signature s (``signature``): the envelope (engine.condition.envelope: the residual band-passed
-  about the mesh harmonics, its analytic signal's magnitude) of one revolution of the member
-  simulated with the hypothesis' best-match fault (on tooth 0), less the healthy pair's;
-  noise-free, the study's sensor, at the record's rate. Envelopes, not the residual itself: the
+* Signature s (``signature``): the envelope (engine.condition.envelope: band-passed about the
+  mesh harmonics, its analytic signal's magnitude) of the residual of one revolution of the
+  member simulated with the hypothesis' best-match fault (on tooth 0) less the healthy pair's
+  residual (what the other member leaves in one revolution's average cancels); noise-free, the
+  study's sensor, at the record's rate. Envelopes, not the residual itself: the
   residual rings at the mesh resonance, and a tacho's trigger a fraction of that period late would
   decorrelate it; the envelope only moves with it.
 * Score of tooth j: e the record's envelope and s, both less their means; c_j = sum_q e_q
@@ -39,8 +40,9 @@ def check_angle(angle_deg):
 
 
 def signature(study, values, member, rate_Hz, samples):
-    """s (``samples`` per revolution): the residual's envelope of one revolution of ``member`` with the fault
-    ``values`` (study values, on tooth 0) less the healthy pair's (module doc)."""
+    """s (``samples`` per revolution): the envelope of the residual of one revolution of
+    ``member`` with the fault ``values`` (study values, on tooth 0) less the healthy pair's
+    (module doc)."""
     from scipy import signal as sp
     shaft, teeth = lib_mod.members(study, study["dynamics.input_speed_Hz"])[member]
     residual = []
@@ -49,8 +51,8 @@ def signature(study, values, member, rate_Hz, samples):
                                 "measurement.noise": "none"})
         y, rate = lib_mod.record(st, 1.0 / shaft)
         _, parts = condition.analyse(y, rate, shaft, teeth)
-        residual.append(condition.envelope(parts["residual"], teeth))
-    s = residual[0] - residual[1]
+        residual.append(parts["residual"])
+    s = condition.envelope(residual[0] - residual[1], teeth)
     return s if s.size == samples else sp.resample(s, samples)
 
 
