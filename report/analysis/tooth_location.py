@@ -1,10 +1,10 @@
 """The faulty tooth located on a tacho-referenced synchronous average: a matched filter (Turin
-1960, "An introduction to matched filters", IRE Trans. Inf. Theory 6(3)) of the member's residual
-against the model's signature of the fault, shifted tooth by tooth.
+1960, "An introduction to matched filters", IRE Trans. Inf. Theory 6(3)) of the envelope of the
+member's residual against the model's signature of the fault, shifted tooth by tooth.
 
 * Angles: in the model tooth 0 of each member engages at shaft angle 0 (engine.tvms.fault_in_mesh:
   it is in mesh in mesh cycles 0 and 1), tooth j a fraction j / z of a revolution later (teeth
-  numbered in the order they come into mesh). The tacho pulses when its member has turned alpha
+  numbered in the order they come into mesh). The tacho triggers when its member has turned alpha
   (``tacho_angle_deg``) past the engagement of its tooth 0, so sample q of the member's
   order-tracked average (whole revolutions from the first pulse; Q per revolution) lies at the
   angle alpha + q / Q revolutions.
