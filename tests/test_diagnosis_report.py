@@ -25,7 +25,9 @@ INFERENCE = {
                            "severity": {"key": "fault.crack_mm", "label": "crack length", "unit": "mm",
                                         "grid": [0.4, 0.8, 1.2, 1.6, 2.0], "density": [0.05, 0.15, 0.5, 0.25, 0.05],
                                         "estimate": 1.25, "interval90": [0.75, 1.75]},
-                           "best_match": {"fault.crack_mm": 1.2}},
+                           "best_match": {"fault.crack_mm": 1.2},
+                           "tooth": {"index": 7, "angle_deg": 7 * 360 / 19, "from_pulse_deg": 7 * 360 / 19,
+                                     "confidence": 0.97, "posterior": [0.0] * 7 + [0.97] + [0.03 / 11] * 11}},
         "pitting (pinion)": {"probability": 0.06, "kind": "pitting", "member": "pinion", "severity": None,
                              "best_match": {"fault.pitting": "moderate"}}},
     "drivers": [{"feature": "log fm4", "member": "pinion", "observed": 3.2, "healthy_mean": 1.1, "healthy_sd": 0.2,
@@ -84,7 +86,7 @@ def test_report_with_inference_and_validation(thesis, tmp_path, monkeypatch):
                                  progress=lambda m: None)
     html = (out / "index.html").read_text()
     assert not (out / "report.pdf").exists()
-    assert "Most probable: <b>crack (pinion)</b>" in html and "0.75 – 1.75" in html
+    assert "Most probable: <b>crack (pinion)</b>" in html and "0.75 – 1.75" in html and "7 (p 0.97)" in html
     assert "the best-matching simulated one (crack (pinion) (fault.crack_mm = 1.2), right)" in html
     assert "pitting (pinion) and healthy" in html and "fixture note" in html
     assert "90.0 %" in html and "87.0 %" in html and "model.root = trochoid" in html
