@@ -31,8 +31,8 @@ k_j (e_n + r tau) + c_j r is stepped exactly (``error_tables``); e is evaluated 
 fly, so the hunting period z_1 z_2 / gcd mesh periods costs no tables. In the contact models the
 state is decided on delta - e; the back flank sees the drive flank's error (an approximation).
 
-The small dense linear algebra runs on one BLAS thread (threadpoolctl): OpenBLAS threads on
-17x17 matrices only cost CPU. The tables of a study (keyed by all its values) and its short
+The small dense linear algebra runs on one BLAS thread (``blas.one_blas_thread``): OpenBLAS
+threads on 17x17 matrices only cost CPU. The tables of a study (keyed by all its values) and its short
 responses are kept for the process, so the report and sweeps never rebuild them. Records are
 stepped in chunks of whole revolutions; beyond ``KEEP_STEPS`` they are only streamed to
 ``on_chunk`` (bounded memory).
@@ -45,10 +45,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import expm, null_space
-from threadpoolctl import ThreadpoolController
 
 from gearfault import generated
 from gearfault.engine import errors, faults, friction, periodic, tvms
+from gearfault.engine.blas import one_blas_thread
 from gearfault.engine.keys import StudyError
 
 #: Parameter sets (Table 6). table6: as printed (the 48T, driving, with m = 2.88 kg and
@@ -337,16 +337,6 @@ CHUNK_STEPS = 2 ** 17
 CACHE_STEPS = 2 ** 16
 _TABLES, _RESPONSES = OrderedDict(), OrderedDict()
 _CACHED = 16
-_blas = None
-
-
-def one_blas_thread():
-    """Context: one BLAS thread in every loaded BLAS (threadpoolctl) for small dense matrices."""
-    global _blas
-    if _blas is None:
-        _blas = ThreadpoolController()
-    return _blas.limit(limits=1, user_api="blas")
-
 
 #: Keys read only where a response is turned into signals (engine.signals, engine.measurement),
 #: never by the simulation: left out of ``study_key``.
