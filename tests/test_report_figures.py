@@ -76,3 +76,37 @@ def test_the_check_finds_clipped_markers_and_labels_in_another_panel():
     axes[1].set_yticks([0.0, 0.5, 1.0], ["", "", ""])
     assert figures.overlaps(fig) == []
     plt.close(fig)
+
+
+def _undrawn_figure():
+    """A figure never drawn: an autoscaled rising line (its view still stale) beside a colour bar
+    (an axes locator), and an equal-aspect panel whose limits the aspect widens; each axes with a
+    legend over its data."""
+    fig, (ax, disc) = plt.subplots(1, 2, figsize=(8, 2))
+    x = np.linspace(0, 10, 200)
+    ax.plot(x, 15 + 0.5 * x, label="rising")
+    ax.legend(loc="upper right")
+    mesh = ax.pcolormesh(np.linspace(0, 10, 5), np.linspace(15, 20, 4), np.arange(12.0).reshape(3, 4), alpha=0)
+    fig.colorbar(mesh, ax=ax)
+    disc.set_aspect("equal", adjustable="datalim")        # the x limits widen: the box is wide
+    t = np.linspace(0, 2 * np.pi, 100)
+    disc.plot(30 * np.cos(t), 30 * np.sin(t), label="a circle")
+    disc.plot([-20, 20], [28, 28], label="a chord")      # under the upper right corner unless widened
+    disc.legend(loc="center")
+    return fig
+
+
+def test_legends_are_placed_on_the_layout_a_draw_makes():
+    """_free_legends reads the extents without drawing the figure (``_lay_out``: limits brought up
+    to date, aspect and axes locators applied): on a figure never drawn it picks the places it
+    picks after a full draw, and they are free on the drawn figure."""
+    undrawn, drawn = _undrawn_figure(), _undrawn_figure()
+    drawn.draw_without_rendering()
+    figures._free_legends(undrawn)
+    figures._free_legends(drawn)
+    places = [[ax.get_legend()._loc for ax in fig.axes if ax.get_legend()] for fig in (undrawn, drawn)]
+    assert places[0] == places[1] and places[0][0] != 1 and places[0][1] == 1      # 1: upper right
+    assert [ax.get_ylim() for ax in undrawn.axes] == [ax.get_ylim() for ax in drawn.axes]
+    assert figures.overlaps(undrawn) == []
+    plt.close(undrawn)
+    plt.close(drawn)

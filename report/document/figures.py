@@ -244,12 +244,10 @@ _PLACES = ("upper right", "upper left", "lower right", "lower left", "upper cent
 def _free_legends(fig):
     """Move every axes legend that covers data to the first free place inside its axes, making
     head room above the data (up to three times) where none is free; fig.legend()s are left
-    where the figure put them. Called on every figure before it is saved. A legend's extent at
-    a place is computed from the drawn figure without drawing it again: set_loc moves only the
-    legend, and head room changes only data limits (no layout engine moves an axes). The draw
-    lays the figure out without rasterising it (its extents are all that is read)."""
-    fig.draw_without_rendering()
-    renderer = fig.canvas.get_renderer()
+    where the figure put them. Called on every figure before it is saved, on its layout
+    (``_lay_out``). A legend's extent at a place is computed without drawing: set_loc moves only
+    the legend, and head room changes only data limits (no layout engine moves an axes)."""
+    renderer = _lay_out(fig)
     for ax in fig.axes:
         legend = ax.get_legend()
         if legend is None or not _inside(legend.get_window_extent(renderer), ax.get_window_extent(renderer)):
@@ -265,6 +263,20 @@ def _free_legends(fig):
             if free:
                 break
             _head_room(ax)
+
+
+def _lay_out(fig):
+    """The steps of a draw that place what a legend or a text of an axes is measured against,
+    nothing laid out or drawn beyond them (no tick, label or title: a third of the figure's
+    cost): every axes' data limits brought up to date and its box placed (aspect, axes locator
+    such as a colour bar's), as Figure.draw and Axes.draw do before drawing anything. Returns the
+    canvas's renderer, the one the extents are read with."""
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        ax.get_xlim()                         # autoscales a stale view (Axes.viewLim)
+        locator = ax.get_axes_locator()
+        ax.apply_aspect(locator(ax, renderer) if locator else None)
+    return renderer
 
 
 def _head_room(ax):
@@ -287,7 +299,7 @@ def _svg(fig):
     groups without attributes dissolved, only the ids that are referenced, prefixed with the
     content's hash so that figures in one page never share one."""
     if any(ax.get_legend() is not None or ax.texts for ax in fig.axes):     # else neither moves anything
-        _free_legends(fig)                    # draws the figure: the extents below need no other draw
+        _free_legends(fig)                    # lays the figure out: the extents below need no draw
         for _ in range(3):                    # labels struck by a spine: room above the data
             struck = [ax for ax in fig.axes if _struck(ax, fig.canvas.get_renderer())]
             if not struck:
