@@ -294,18 +294,16 @@ def _inside(box, frame):
 
 def _svg(fig):
     """SVG text of a figure, ready to inline: legends moved off the data (``_free_legends``) and
-    texts off the spines (``_struck``; the figure is drawn for them only when it has an axes
-    legend or text), presentation attributes instead of style attributes and the global <style>,
-    groups without attributes dissolved, only the ids that are referenced, prefixed with the
-    content's hash so that figures in one page never share one."""
-    if any(ax.get_legend() is not None or ax.texts for ax in fig.axes):     # else neither moves anything
-        _free_legends(fig)                    # lays the figure out: the extents below need no draw
-        for _ in range(3):                    # labels struck by a spine: room above the data
-            struck = [ax for ax in fig.axes if _struck(ax, fig.canvas.get_renderer())]
-            if not struck:
-                break
-            for ax in struck:
-                _head_room(ax)
+    texts off the spines (``_struck``), presentation attributes instead of style attributes and
+    the global <style>, groups without attributes dissolved, only the ids that are referenced,
+    prefixed with the content's hash so that figures in one page never share one."""
+    _free_legends(fig)                        # lays the figure out: the extents below need no draw
+    for _ in range(3):                        # labels struck by a spine: room above the data
+        struck = [ax for ax in fig.axes if _struck(ax, fig.canvas.get_renderer())]
+        if not struck:
+            break
+        for ax in struck:
+            _head_room(ax)
     buf = io.StringIO()
     fig.savefig(buf, format="svg", bbox_inches="tight", pad_inches=0.02, dpi=200, metadata={"Date": None})
     plt.close(fig)
