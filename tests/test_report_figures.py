@@ -110,3 +110,28 @@ def test_legends_are_placed_on_the_layout_a_draw_makes():
     assert figures.overlaps(undrawn) == []
     plt.close(undrawn)
     plt.close(drawn)
+
+
+def _svg_size(fig, **savefig):
+    import io
+    import re
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", dpi=200, **savefig)
+    return [float(v) for v in re.search(r'<svg[^>]* width="([\d.]+)pt" height="([\d.]+)pt"', buf.getvalue()).groups()]
+
+
+def test_the_tight_box_is_savefigs():
+    """_tight_box (no draw) crops an SVG as savefig's own bbox_inches="tight" (a layout draw)
+    does, to 1e-4 pt, on a figure with tick labels, a title, a legend outside its axes, an
+    annotation running past the frame and a colour bar."""
+    fig, (ax, other) = plt.subplots(1, 2, figsize=(7, 2.5))
+    x = np.linspace(0, 1e5, 50)
+    ax.plot(x, np.sin(x / 1e4), label="a wave with a long label")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    ax.set_title("the title $\\omega_1$")
+    ax.annotate("past the right edge of the figure", (1e5, 0.0), xytext=(120, 0), textcoords="offset points")
+    fig.colorbar(other.pcolormesh(np.arange(12.0).reshape(3, 4)), ax=other, label="colour bar")
+    theirs = _svg_size(fig, bbox_inches="tight", pad_inches=0.02)
+    ours = _svg_size(fig, bbox_inches=figures._tight_box(fig))
+    assert np.allclose(ours, theirs, rtol=0, atol=1e-4), (ours, theirs)
+    plt.close(fig)

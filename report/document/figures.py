@@ -279,6 +279,21 @@ def _lay_out(fig):
     return renderer
 
 
+def _tight_box(fig, pad_inches=0.02):
+    """The box (inches) savefig's bbox_inches="tight" would crop an SVG of the figure to, without
+    the draw it makes for it: the figure's tight bounding box measured by the SVG renderer with
+    the figure at the SVG's 72 dpi (as print_svg sets it), padded."""
+    from matplotlib.backends.backend_svg import RendererSVG
+    dpi = fig.dpi
+    fig.dpi = 72
+    try:
+        width, height = fig.get_size_inches() * 72
+        box = fig.get_tightbbox(RendererSVG(width, height, io.StringIO()))
+    finally:
+        fig.dpi = dpi
+    return box.padded(pad_inches)
+
+
 def _head_room(ax):
     """Raise the top of an axes by 30 % of its range (of its decades on a log scale)."""
     low, high = ax.get_ylim()
@@ -305,7 +320,7 @@ def _svg(fig):
         for ax in struck:
             _head_room(ax)
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight", pad_inches=0.02, dpi=200, metadata={"Date": None})
+    fig.savefig(buf, format="svg", bbox_inches=_tight_box(fig), dpi=200, metadata={"Date": None})
     plt.close(fig)
     raw = buf.getvalue()
     used = set(re.findall(r'#([\w.-]+)', raw))
