@@ -267,8 +267,7 @@ def _free_legends(fig):
 
 def _lay_out(fig):
     """The steps of a draw that place what a legend or a text of an axes is measured against,
-    nothing laid out or drawn beyond them (no tick, label or title: a third of the figure's
-    cost): every axes' data limits brought up to date and its box placed (aspect, axes locator
+    nothing laid out or drawn beyond them (no tick, label or title): every axes' data limits brought up to date and its box placed (aspect, axes locator
     such as a colour bar's), as Figure.draw and Axes.draw do before drawing anything. Returns the
     canvas's renderer, the one the extents are read with."""
     renderer = fig.canvas.get_renderer()
