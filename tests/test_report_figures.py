@@ -76,3 +76,62 @@ def test_the_check_finds_clipped_markers_and_labels_in_another_panel():
     axes[1].set_yticks([0.0, 0.5, 1.0], ["", "", ""])
     assert figures.overlaps(fig) == []
     plt.close(fig)
+
+
+def _undrawn_figure():
+    """A figure never drawn: an autoscaled rising line (its view still stale) beside a colour bar
+    (an axes locator), and an equal-aspect panel whose limits the aspect widens; each axes with a
+    legend over its data."""
+    fig, (ax, disc) = plt.subplots(1, 2, figsize=(8, 2))
+    x = np.linspace(0, 10, 200)
+    ax.plot(x, 15 + 0.5 * x, label="rising")
+    ax.legend(loc="upper right")
+    mesh = ax.pcolormesh(np.linspace(0, 10, 5), np.linspace(15, 20, 4), np.arange(12.0).reshape(3, 4), alpha=0)
+    fig.colorbar(mesh, ax=ax)
+    disc.set_aspect("equal", adjustable="datalim")        # the x limits widen: the box is wide
+    t = np.linspace(0, 2 * np.pi, 100)
+    disc.plot(30 * np.cos(t), 30 * np.sin(t), label="a circle")
+    disc.plot([-20, 20], [28, 28], label="a chord")      # under the upper right corner unless widened
+    disc.legend(loc="center")
+    return fig
+
+
+def test_legends_are_placed_on_the_layout_a_draw_makes():
+    """_free_legends reads the extents without drawing the figure (``_lay_out``: limits brought up
+    to date, aspect and axes locators applied): on a figure never drawn it picks the places it
+    picks after a full draw, and they are free on the drawn figure."""
+    undrawn, drawn = _undrawn_figure(), _undrawn_figure()
+    drawn.draw_without_rendering()
+    figures._free_legends(undrawn)
+    figures._free_legends(drawn)
+    places = [[ax.get_legend()._loc for ax in fig.axes if ax.get_legend()] for fig in (undrawn, drawn)]
+    assert places[0] == places[1] and places[0][0] != 1 and places[0][1] == 1      # 1: upper right
+    assert [ax.get_ylim() for ax in undrawn.axes] == [ax.get_ylim() for ax in drawn.axes]
+    assert figures.overlaps(undrawn) == []
+    plt.close(undrawn)
+    plt.close(drawn)
+
+
+def _svg_size(fig, **savefig):
+    import io
+    import re
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", dpi=200, **savefig)
+    return [float(v) for v in re.search(r'<svg[^>]* width="([\d.]+)pt" height="([\d.]+)pt"', buf.getvalue()).groups()]
+
+
+def test_the_tight_box_is_savefigs():
+    """_tight_box (no draw) crops an SVG as savefig's own bbox_inches="tight" (a layout draw)
+    does, to 1e-4 pt, on a figure with tick labels, a title, a legend outside its axes, an
+    annotation running past the frame and a colour bar."""
+    fig, (ax, other) = plt.subplots(1, 2, figsize=(7, 2.5))
+    x = np.linspace(0, 1e5, 50)
+    ax.plot(x, np.sin(x / 1e4), label="a wave with a long label")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    ax.set_title("the title $\\omega_1$")
+    ax.annotate("past the right edge of the figure", (1e5, 0.0), xytext=(120, 0), textcoords="offset points")
+    fig.colorbar(other.pcolormesh(np.arange(12.0).reshape(3, 4)), ax=other, label="colour bar")
+    theirs = _svg_size(fig, bbox_inches="tight", pad_inches=0.02)
+    ours = _svg_size(fig, bbox_inches=figures._tight_box(fig))
+    assert np.allclose(ours, theirs, rtol=0, atol=1e-4), (ours, theirs)
+    plt.close(fig)

@@ -244,12 +244,10 @@ _PLACES = ("upper right", "upper left", "lower right", "lower left", "upper cent
 def _free_legends(fig):
     """Move every axes legend that covers data to the first free place inside its axes, making
     head room above the data (up to three times) where none is free; fig.legend()s are left
-    where the figure put them. Called on every figure before it is saved. A legend's extent at
-    a place is computed from the drawn figure without drawing it again: set_loc moves only the
-    legend, and head room changes only data limits (no layout engine moves an axes). The draw
-    lays the figure out without rasterising it (its extents are all that is read)."""
-    fig.draw_without_rendering()
-    renderer = fig.canvas.get_renderer()
+    where the figure put them. Called on every figure before it is saved, on its layout
+    (``_lay_out``). A legend's extent at a place is computed without drawing: set_loc moves only
+    the legend, and head room changes only data limits (no layout engine moves an axes)."""
+    renderer = _lay_out(fig)
     for ax in fig.axes:
         legend = ax.get_legend()
         if legend is None or not _inside(legend.get_window_extent(renderer), ax.get_window_extent(renderer)):
@@ -267,6 +265,34 @@ def _free_legends(fig):
             _head_room(ax)
 
 
+def _lay_out(fig):
+    """The steps of a draw that place what a legend or a text of an axes is measured against,
+    nothing laid out or drawn beyond them (no tick, label or title): every axes' data limits brought up to date and its box placed (aspect, axes locator
+    such as a colour bar's), as Figure.draw and Axes.draw do before drawing anything. Returns the
+    canvas's renderer, the one the extents are read with."""
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        ax.get_xlim()                         # autoscales a stale view (Axes.viewLim)
+        locator = ax.get_axes_locator()
+        ax.apply_aspect(locator(ax, renderer) if locator else None)
+    return renderer
+
+
+def _tight_box(fig, pad_inches=0.02):
+    """The box (inches) savefig's bbox_inches="tight" would crop an SVG of the figure to, without
+    the draw it makes for it: the figure's tight bounding box measured by the SVG renderer with
+    the figure at the SVG's 72 dpi (as print_svg sets it), padded."""
+    from matplotlib.backends.backend_svg import RendererSVG
+    dpi = fig.dpi
+    fig.dpi = 72
+    try:
+        width, height = fig.get_size_inches() * 72
+        box = fig.get_tightbbox(RendererSVG(width, height, io.StringIO()))
+    finally:
+        fig.dpi = dpi
+    return box.padded(pad_inches)
+
+
 def _head_room(ax):
     """Raise the top of an axes by 30 % of its range (of its decades on a log scale)."""
     low, high = ax.get_ylim()
@@ -281,11 +307,11 @@ def _inside(box, frame):
 
 
 def _svg(fig):
-    """SVG text of a figure, ready to inline: legends moved off the data (``_free_legends``),
-    presentation attributes instead of style attributes and the global <style>, groups without
-    attributes dissolved, only the ids that are referenced, prefixed with the content's hash so
-    that figures in one page never share one."""
-    _free_legends(fig)                        # draws the figure: the extents below need no other draw
+    """SVG text of a figure, ready to inline: legends moved off the data (``_free_legends``) and
+    texts off the spines (``_struck``), presentation attributes instead of style attributes and
+    the global <style>, groups without attributes dissolved, only the ids that are referenced,
+    prefixed with the content's hash so that figures in one page never share one."""
+    _free_legends(fig)                        # lays the figure out: the extents below need no draw
     for _ in range(3):                        # labels struck by a spine: room above the data
         struck = [ax for ax in fig.axes if _struck(ax, fig.canvas.get_renderer())]
         if not struck:
@@ -293,7 +319,7 @@ def _svg(fig):
         for ax in struck:
             _head_room(ax)
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight", pad_inches=0.02, dpi=200, metadata={"Date": None})
+    fig.savefig(buf, format="svg", bbox_inches=_tight_box(fig), dpi=200, metadata={"Date": None})
     plt.close(fig)
     raw = buf.getvalue()
     used = set(re.findall(r'#([\w.-]+)', raw))
