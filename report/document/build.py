@@ -206,23 +206,16 @@ def build(st, outdir, progress=print, formats=FORMATS, use_cache=True):
     if bad or not formats:
         raise ValueError(f"--format {','.join(formats)}: must be a comma-separated subset of {','.join(FORMATS)}")
     out = output.check_target(outdir)
-    with output.locked(out, progress):          # a second build of the same folder waits for this one
-        output.clean_leftovers(out)
-        cached = _report_cache(cache_key(st, formats))
-        tmp = output.staging_dir(out)
-        try:
-            if use_cache and (cached / output.MARKER).is_file():
-                progress(f"unchanged: copying the cached build {cached.name}")
-                shutil.copytree(cached, tmp, dirs_exist_ok=True)
-                (tmp / output.MARKER).unlink()
-            else:
-                _render(st, tmp, formats, progress)
-                if use_cache:
-                    output.try_cache(lambda: _store(tmp, cached), "writing the report cache")
-            output.replace_atomically(tmp, out)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
+    cached = _report_cache(cache_key(st, formats))
+    with output.staged(out, progress) as tmp:   # a second build of the same folder waits for this one
+        if use_cache and (cached / output.MARKER).is_file():
+            progress(f"unchanged: copying the cached build {cached.name}")
+            shutil.copytree(cached, tmp, dirs_exist_ok=True)
+            (tmp / output.MARKER).unlink()
+        else:
+            _render(st, tmp, formats, progress)
+            if use_cache:
+                output.try_cache(lambda: _store(tmp, cached), "writing the report cache")
     return out
 
 

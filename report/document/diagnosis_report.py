@@ -16,7 +16,6 @@ import base64
 import json
 import math
 import re
-import shutil
 
 from gearfault.document import output
 
@@ -40,15 +39,8 @@ def write(outdir, study, diagnosis, x, source="(array)", simulated=None, formats
     if bad or not formats:
         raise ValueError(f"--format {','.join(formats)}: must be a comma-separated subset of {','.join(FORMATS)}")
     out = check(outdir)
-    with output.locked(out, progress):
-        output.clean_leftovers(out)
-        tmp = output.staging_dir(out)
-        try:
-            _render(tmp, context(study, diagnosis, x, source, simulated), formats, progress)
-            output.replace_atomically(tmp, out)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
+    with output.staged(out, progress) as tmp:
+        _render(tmp, context(study, diagnosis, x, source, simulated), formats, progress)
     return out
 
 

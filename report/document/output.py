@@ -258,6 +258,22 @@ def locked(out, progress=None):
         os.close(fd)                        # releases the lock
 
 
+@contextmanager
+def staged(out, progress=None):
+    """The staging folder of a build of ``out`` (``check_target``'s): under the folder's lock
+    (``locked``), leftovers of interrupted builds removed; when the block ends, ``out`` is
+    replaced by it atomically (``replace_atomically``), or it is removed if the block raised."""
+    with locked(out, progress):
+        clean_leftovers(out)
+        tmp = staging_dir(out)
+        try:
+            yield tmp
+            replace_atomically(tmp, out)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+
+
 def _exchange(a, b):
     """Swap the directory entries ``a`` and ``b`` in one step (Linux >= 3.15, glibc >= 2.28:
     renameat2 with RENAME_EXCHANGE); False where the system or the file system has no such call."""

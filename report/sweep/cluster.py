@@ -256,13 +256,19 @@ def mapper(workers=1, scheduler=None):
                     progress(f"diagnosis library: record {done}/{len(tasks)} (Dask)")
             return out
         finally:
-            with _quiet():
-                if futures:
-                    try:
-                        client.cancel(futures)
-                    except Exception:       # the scheduler may be gone already
-                        pass
-                client.close()
-                if local is not None:
-                    local.close()
+            close(client, local, futures)
     return run
+
+
+def close(client, local, futures):
+    """Cancel what is still running of ``futures``, close the client and the embedded cluster
+    ``local`` (None for a user's scheduler), quietly."""
+    with _quiet():
+        if futures:
+            try:
+                client.cancel(futures)
+            except Exception:       # the scheduler may be gone already
+                pass
+        client.close()
+        if local is not None:
+            local.close()

@@ -302,15 +302,7 @@ def _compute(todo, workers, scheduler, progress, already, total):
         cluster.wait_all(client, futures, progress, lambda f: names[f.key],
                          lambda: sum(store.paths(folder, t["id"])[1].exists() for t in todo))
     finally:
-        with cluster._quiet():
-            if futures:
-                try:
-                    client.cancel(futures)
-                except Exception:       # the scheduler may be gone already
-                    pass
-            client.close()
-            if local is not None:
-                local.close()
+        cluster.close(client, local, futures)
 
 
 def assemble(outdir, spec, ids):
