@@ -430,10 +430,10 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     signal's file) of ``tacho_member`` (default the driving member); the record is order-tracked
     (condition.OrderTracker) and ``speed_Hz``, optional then, the tacho's mean (a stated one must
     agree within TACHO_SPEED_TOLERANCE); ``tacho_angle_deg``: the tacho member's angle at its
-    pulse past the engagement of its tooth 0 (locates the faulty tooth). With ``snr_dB`` (the record's SNR), ``inference``: the
-    posterior over the fault hypotheses and their severity posteriors of analysis.inference (a
-    library of ``draws`` simulated records per severity node, cached), on the order-tracked record
-    when there is a tacho; ``validate`` (a number of records, with ``snr_dB``): also
+    pulse past the engagement of its tooth 0 (locates the faulty tooth). With ``snr_dB`` (the
+    record's SNR), ``inference``: the posterior over the fault hypotheses and their severity
+    posteriors of analysis.inference (a library of ``draws`` simulated records per severity
+    node, cached), on the order-tracked record when there is a tacho; ``validate`` (a number of records, with ``snr_dB``): also
     ``validation``, analysis.inference.validate on that many held-out simulated records at the
     record's rate and SNR. ``report``: a folder to write the diagnosis report into
     (document.diagnosis_report, HTML and PDF; with an inference, beside the record its most
