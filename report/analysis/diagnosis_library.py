@@ -26,15 +26,12 @@ vectors; cached per study under the user's cache.
 import hashlib
 import json
 import math
-import os
-import tempfile
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 
-from gearfault.engine import condition, dynamics, errors, faults, signals
+from gearfault.engine import atomic, condition, dynamics, errors, faults, signals
 from gearfault.engine.keys import StudyError
 
 #: bump when the records or features change: cached libraries of another version are rebuilt
@@ -226,15 +223,12 @@ def cache_path(key):
 
 def _save(path, lib):
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-    os.close(fd)
-    try:
-        meta = {k: lib[k] for k in ("names", "kinds", "members", "keys", "nodes", "draws", "cpu_s")}
-        np.savez(tmp, meta=json.dumps(meta), **{f"f{i}": f for i, f in enumerate(lib["features"])})
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    meta = {k: lib[k] for k in ("names", "kinds", "members", "keys", "nodes", "draws", "cpu_s")}
+
+    def save(tmp):
+        with open(tmp, "wb") as out:
+            np.savez(out, meta=json.dumps(meta), **{f"f{i}": f for i, f in enumerate(lib["features"])})
+    atomic.write(path, save)
 
 
 def _load(path):

@@ -7,11 +7,11 @@ takes many seconds for the whole catalogue), then in the user's cache, else rend
 cached."""
 import hashlib
 import json
-import os
 import re
 from pathlib import Path
 
 from gearfault import generated
+from gearfault.engine import atomic
 
 GREEK = {"alpha": "α", "varepsilon": "ε", "theta": "θ", "rho": "ρ", "nu": "ν", "lambda": "λ", "upsilon": "υ",
          "phi": "φ", "varphi": "ϕ", "Delta": "Δ", "mu": "μ", "delta": "δ"}
@@ -49,10 +49,7 @@ def render(latex, size=13):
         if path.exists():
             return path.read_text()
     svg = rendered(latex, size)
-    path = _cache() / name
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(svg)
-    os.replace(tmp, path)
+    atomic.write(_cache() / name, lambda tmp: tmp.write_text(svg))
     return svg
 
 

@@ -84,7 +84,7 @@ import numpy as np
 
 from gearfault import generated
 from gearfault.analysis import fault_tables as thesis_tables
-from gearfault.engine import dynamics, signals, study as study_mod
+from gearfault.engine import atomic, dynamics, signals, study as study_mod
 from gearfault.sweep import cluster, store
 from gearfault.sweep.spec import MEASUREMENT, SweepError, cut, measured_study, show  # noqa: F401 (re-exported)
 from gearfault.sweep.spec import load as load_spec  # noqa: F401 (re-exported)
@@ -335,14 +335,14 @@ def assemble(outdir, spec, ids):
                 g.attrs["sample_rate_Hz"] = rate
                 for name, values in data.items():
                     g.create_dataset(name, data=values, chunks=True, compression="gzip", compression_opts=4)
-    store.atomic_write(Path(outdir) / "signals.h5", write_h5)
-    store.atomic_write(Path(outdir) / "samples.parquet", lambda p: table.to_parquet(p, index=False))
+    atomic.write(Path(outdir) / "signals.h5", write_h5)
+    atomic.write(Path(outdir) / "samples.parquet", lambda p: table.to_parquet(p, index=False))
     try:
         version = metadata.version("gearfault")
     except metadata.PackageNotFoundError:
         version = "unknown"
     manifest = {"toolkit_version": version, "code_hash": generated.SOURCE_HASH, "samples": len(ids), "spec": spec}
-    store.atomic_write(Path(outdir) / "manifest.json",
+    atomic.write(Path(outdir) / "manifest.json",
                        lambda p: p.write_text(json.dumps(manifest, indent=1, default=str) + "\n"))
     return Path(outdir)
 

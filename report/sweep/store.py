@@ -14,10 +14,11 @@ before checksums, without them) is found on resume and recomputed.
 import hashlib
 import io
 import json
-import os
 from pathlib import Path
 
 import numpy as np
+
+from gearfault.engine import atomic
 
 FORMAT = "gearfault-sweep-sample/1"
 
@@ -48,18 +49,6 @@ def file_digest(path):
     return digest.hexdigest()
 
 
-def atomic_write(path, write):
-    """``write(tmp)`` to a hidden sibling, then rename it to ``path``."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def paths(folder, sid):
     folder = Path(folder)
     return folder / f"{sid}.npz", folder / f"{sid}.json"
@@ -71,10 +60,10 @@ def write(folder, sid, signals, row):
     buffer = io.BytesIO()
     np.savez(buffer, **signals)
     data = buffer.getvalue()
-    atomic_write(npz_path, lambda p: p.write_bytes(data))
+    atomic.write(npz_path, lambda p: p.write_bytes(data))
     row = canonical(row)
     record = {"format": FORMAT, "sha256": {"npz": hashlib.sha256(data).hexdigest(), "row": row_digest(row)}, "row": row}
-    atomic_write(json_path, lambda p: p.write_text(json.dumps(record, allow_nan=True)))
+    atomic.write(json_path, lambda p: p.write_text(json.dumps(record, allow_nan=True)))
     return row
 
 
