@@ -41,12 +41,12 @@ def readme(c):
     readme.write_text(text[:text.index(start) + len(start)] + table + text[text.index(end):])
 
 
-@task(help={"k": "select tests by expression", "workers": "pytest-xdist workers (0: this process)"})
-def test(c, k="", workers=0):
-    """Run the tests (not the benchmarks); --workers N runs them in N pytest-xdist workers, each
-    module in one worker (worth it on an otherwise idle multi-core machine)."""
+@task(help={"k": "select tests by expression", "workers": "pytest-xdist workers: auto (one per core, the default) or N; 0: this process"})
+def test(c, k="", workers="auto"):
+    """Run the tests (not the benchmarks) as the README does, in pytest-xdist workers, each module
+    in one worker; --workers 0 runs them in this process."""
     with c.cd(ROOT):
-        c.run(f"{PY} -m pytest" + (f" -n {workers} --dist loadgroup" if workers else "") + (f" -k '{k}'" if k else ""),
+        c.run(f"{PY} -m pytest" + (f" -n {workers} --dist loadgroup" if str(workers) != "0" else "") + (f" -k '{k}'" if k else ""),
               pty=False)
 
 
