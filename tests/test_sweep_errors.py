@@ -15,7 +15,7 @@ pytest.importorskip("distributed", reason="the [sweep] extra (pip install -e '.[
 pytest.importorskip("pandas", reason="the [sweep] extra (pip install -e '.[sweep]') is not installed")
 
 from gearfault_cli import assert_one_line_error, run  # noqa: E402
-from gearfault.sweep import cluster as sweep_cluster, runner as sweep  # noqa: E402
+from gearfault.sweep import cluster as sweep_cluster, runner as sweep, spec as spec_mod  # noqa: E402
 
 SPEC = """
 [sweep]
@@ -42,6 +42,14 @@ def _free_port():
         return s.getsockname()[1]
 
 
+def test_a_long_path_is_cut_in_the_middle():
+    """A path too long for a one-line message keeps its root and its last folder."""
+    path = "/home/user/" + "deep/" * 20 + "sweep-A"
+    shown = spec_mod.cut(path)
+    assert len(shown) == 60 and shown.startswith("/home/user/") and shown.endswith("/sweep-A") and "..." in shown
+    assert spec_mod.cut("/short/path") == "/short/path"
+
+
 def test_summary_without_a_dataset(tmp_path):
     assert_one_line_error(run("sweep", "--summary", str(tmp_path / "nope")), "no such folder")
     (tmp_path / "empty").mkdir()
@@ -54,7 +62,7 @@ def test_summary_without_a_dataset(tmp_path):
                            ("bad", "samples.parquet cannot be read")):
         with pytest.raises(sweep.SweepError, match=needle) as err:
             sweep.summary(tmp_path / folder)
-        assert str(err.value).startswith(f"--summary {tmp_path / folder}: ") and "\n" not in str(err.value)
+        assert str(err.value).startswith(f"--summary {spec_mod.cut(tmp_path / folder, 80)}: ") and "\n" not in str(err.value)
 
 
 def test_out_on_a_file(tmp_path, spec):

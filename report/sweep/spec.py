@@ -44,9 +44,11 @@ def show(value, width=60):
 
 
 def cut(text, width=60):
-    """A name (key, path, address) for a one-line message, without quotes, cut to ``width``."""
+    """A name (key, path, address) for a one-line message, without quotes, cut to ``width`` in
+    the middle: a path keeps its root and its last, distinguishing, folders."""
     text = " ".join(str(text).split())
-    return text if len(text) <= width else text[:width - 3] + "..."
+    head = (width - 3) // 2
+    return text if len(text) <= width else text[:head] + "..." + text[len(text) - (width - 3 - head):]
 
 
 def _kind(value):
