@@ -70,13 +70,17 @@ def test_section_of_many_defects_equals_the_polygon_and_the_chords_a_raster():
 
 def beam(t, rc, section, breaks):
     """(bending, shear, axial) compliance of the polar-involute beam (test_independent_tooth)
-    with ``section(x, y, r)``, by quad on each piece between consecutive break radii."""
+    with ``section(x, y, r)``, by quad on each piece between consecutive break radii. The three
+    quads meet at the same nodes (two thirds of the calls): each radius's section is computed once."""
     dens = t.densities(rc)
     edges = [t.r_low] + sorted(b for b in set(breaks) if t.r_low < b < rc) + [rc]
+    sections = {}
 
     def on_involute(r, k):
         x, y = t.point(r)
-        return dens(x, *section(x, y, r))[k] * t.dpoint(r)[0]
+        if r not in sections:
+            sections[r] = section(x, y, r)
+        return dens(x, *sections[r])[k] * t.dpoint(r)[0]
     return np.array([sum(quad(on_involute, u, v, args=(k,), **PIECE_QUAD)[0] for u, v in zip(edges[:-1], edges[1:]))
                      for k in range(3)])
 

@@ -1,6 +1,7 @@
 """The report build: contents, self-containedness, the cache and atomic replacement of the
 output. The thesis report is built once per test session (``thesis_report``, shared with the
 other tests/test_report_*.py modules)."""
+import functools
 import json
 import logging
 import re
@@ -39,6 +40,14 @@ class _Checker(HTMLParser):
 
 
 _BUILT = {}
+
+
+@functools.lru_cache(maxsize=None)
+def pdf_pages(pdf):
+    """The text of every page of the PDF at ``pdf`` (pypdf), extracted once per process: the
+    thesis report's and the other pair's PDFs are read by several tests (pypdf takes 6-7 s for one)."""
+    from pypdf import PdfReader
+    return tuple(page.extract_text() for page in PdfReader(pdf).pages)
 
 
 def thesis_report(tmp_path_factory):
@@ -120,15 +129,12 @@ CAPTIONS = ["Table 1:", "Table 2:", "Table 3:", "Table 4:", "Table 5a:", "Table 
 
 
 def test_pdf_has_every_caption_and_the_table2_values(built):
-    from pypdf import PdfReader
-    reader = PdfReader(built / "report.pdf")
-    text = " ".join(page.extract_text() for page in reader.pages)
-    text = " ".join(text.split())
+    text = " ".join(" ".join(pdf_pages(built / "report.pdf")).split())
     for caption in CAPTIONS:
         assert caption in text, caption
     for row in _points(built):
         assert f"{row['tvms_N_per_m']['computed'] / 1e8:.4f}" in text
-    assert len(reader.pages) >= 5
+    assert len(pdf_pages(built / "report.pdf")) >= 5
     assert "formula audit" not in text.lower()          # developer-facing: in the HTML only
 
 
@@ -309,8 +315,7 @@ def test_another_pairs_pdf_summarises_its_own_results_without_thesis_wording(own
     """The PDF of a study without references: a summary of its own results where the verdict
     stands, a reference list of the works its options cite, and no thesis wording, fit marker or
     reference study anywhere (the formula appendix included)."""
-    from pypdf import PdfReader
-    pages = [" ".join(p.extract_text().split()) for p in PdfReader(own_report / "report.pdf").pages]
+    pages = [" ".join(p.split()) for p in pdf_pages(own_report / "report.pdf")]
     text = " ".join(pages)
     first = next(i for i, p in enumerate(pages) if "Summary of the results The study carries no reference values" in p)
     assert first < next(i for i, p in enumerate(pages) if "1 The healthy pair: time-varying mesh stiffness The pair" in p)
@@ -328,9 +333,8 @@ def test_another_pairs_pdf_is_typeset_full_and_concluded(own_report, tmp_path):
     section, and conclusions of its own (no verdict)."""
     import shutil
 
-    from pypdf import PdfReader
     from test_report_pages import ascii_stand_ins, underused_pages
-    pages = [" ".join(p.extract_text().split()) for p in PdfReader(own_report / "report.pdf").pages]
+    pages = [" ".join(p.split()) for p in pdf_pages(own_report / "report.pdf")]
     assert ascii_stand_ins(pages) == []
     if shutil.which("pdftoppm"):
         assert underused_pages(own_report, pages, tmp_path) == []

@@ -8,7 +8,7 @@ import re
 import pytest
 
 from gearfault.document import figures, formulas
-from test_report import thesis_report
+from test_report import pdf_pages, thesis_report
 
 
 @pytest.fixture(scope="module")
@@ -141,8 +141,7 @@ def test_html_figures_are_interactive_offline_and_the_pdf_is_not(built, html):
     assert len(data["passage"]["series"]) == 20
     assert html.count('class="chart" data-plot=') == 3 and "addEventListener(\"wheel\"" in html
     assert not re.search(r"<script[^>]+src=", html)
-    from pypdf import PdfReader
-    text = " ".join(p.extract_text() for p in PdfReader(built / "report.pdf").pages)
+    text = " ".join(pdf_pages(built / "report.pdf"))
     assert "Interactive:" not in text
 
 

@@ -9,7 +9,7 @@ from html.parser import HTMLParser
 import numpy as np
 import pytest
 
-from test_report import thesis_report
+from test_report import pdf_pages, thesis_report
 
 A4_MM = (210.0, 297.0)
 MARGINS_MM = {"left": 15.0, "right": 15.0, "top": 18.0, "bottom": 20.0}
@@ -22,9 +22,7 @@ def report(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def pdf_text(report):
-    from pypdf import PdfReader
-    reader = PdfReader(report[0] / "report.pdf")
-    return [" ".join(page.extract_text().split()) for page in reader.pages]
+    return [" ".join(page.split()) for page in pdf_pages(report[0] / "report.pdf")]
 
 
 class _LastHeaders(HTMLParser):
