@@ -79,3 +79,19 @@ def test_the_cli_refuses_a_tolerance_out_of_range(tmp_path, record):
     np.savez(path, acc=x)
     assert_one_line_error(run("diagnose", "--signal", str(path), "--rate-Hz", repr(rate), "--speed-Hz", "20",
                               "--speed-tolerance-percent", "-1"), "--speed-tolerance-percent = -1")
+
+
+def test_harmonic_sum_is_the_direct_transform(rng):
+    """S(f) at grid points against the windowed record's DTFT summed over the mesh harmonics
+    directly (each phase reduced modulo one turn before the exponential), to 1e-9: the chirp of
+    scipy's general czt (w to the power k^2/2) was off by up to 4e-8 on a minute at 50 kHz."""
+    rate, teeth = 20000.0, 19
+    t = np.arange(200000) / rate
+    x = np.sin(2 * np.pi * teeth * 25.1 * t) + 0.3 * np.cos(2 * np.pi * 2 * teeth * 25.1 * t) + rng.normal(size=t.size)
+    speeds, S = speed_estimate.harmonic_sum(x, rate, teeth, 24.5, 25.5, 4001)
+    y, n = speed_estimate._windowed(x), np.arange(t.size)
+    harmonics = speed_estimate.mesh_harmonics(rate, teeth, 25.5)
+    for i in (0, 1234, int(np.argmax(S)), 4000):
+        direct = sum(abs(np.sum(y * np.exp(-2j * np.pi * ((h * teeth * speeds[i] / rate * n) % 1.0)))) ** 2
+                     for h in range(1, harmonics + 1))
+        assert S[i] == pytest.approx(direct, rel=1e-9), i

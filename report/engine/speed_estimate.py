@@ -8,8 +8,10 @@ S(f) = sum_{h=1..H} |sum_n w_n x_n exp(-2 pi i h z f n / f_s)|^2, the mesh harmo
 0.45 f_s, at most MESH_HARMONICS. S is evaluated on a grid over
 [f_stated (1 - tolerance), f_stated (1 + tolerance)], widened by two main lobes each side, of
 GRID_OVERSAMPLING points per main lobe of the H-th harmonic (f_s / (T z H) wide in f): for each
-harmonic a chirp z-transform (Rabiner, Schafer & Rader 1969, "The chirp z-transform algorithm",
-IEEE Trans. Audio Electroacoust. 17(2)). The estimate is the vertex of the parabola through
+harmonic a chirp z-transform on the unit circle (Rabiner, Schafer & Rader 1969, "The chirp
+z-transform algorithm", IEEE Trans. Audio Electroacoust. 17(2); scipy.signal.ZoomFFT, whose
+chirp is an exponential of a real phase: scipy's general czt raises w to k^2/2, 90 % of the
+refinement's time). The estimate is the vertex of the parabola through
 log S at the grid's maximum and its two neighbours; a stated speed within KEEP grid steps of it
 is kept (it agrees within the search's resolution: a record of whole revolutions at the stated
 speed keeps them all). No mesh line stands out (refused: StudyError) when the peak's
@@ -50,13 +52,11 @@ def harmonic_sum(x, rate_Hz, teeth, low_Hz, high_Hz, points):
     from scipy import signal as sp
     y = _windowed(x)
     harmonics = mesh_harmonics(rate_Hz, teeth, high_Hz)
-    step = (high_Hz - low_Hz) / (points - 1)
     total = np.zeros(points)
     for h in range(1, harmonics + 1):
-        w = np.exp(-2j * math.pi * h * teeth * step / rate_Hz)
-        a = np.exp(2j * math.pi * h * teeth * low_Hz / rate_Hz)
-        total += np.abs(sp.czt(y, points, w, a)) ** 2
-    return low_Hz + step * np.arange(points), total
+        band = [h * teeth * low_Hz, h * teeth * high_Hz]
+        total += np.abs(sp.ZoomFFT(y.size, band, points, fs=rate_Hz, endpoint=True)(y)) ** 2
+    return low_Hz + (high_Hz - low_Hz) / (points - 1) * np.arange(points), total
 
 
 def mesh_harmonics(rate_Hz, teeth, speed_Hz):
