@@ -22,8 +22,23 @@ def passage(study):
 
 
 def minimum(study):
-    """Minimum TVMS over the faulty tooth's passage (N/m)."""
+    """Minimum TVMS over the faulty tooth's passage (N/m) of the study's own fault."""
     return float(tvms.mesh_stiffness(study, passage(study))["stiffness"].min())
+
+
+def passages(study, cases):
+    """{(crack_mm, pitting): TVMS over the faulty tooth's passage (N/m)} of each case, computed
+    once: the minima of the crack and pitting tables and the passage curves read them."""
+    theta = passage(study)
+    return {(mm, level): tvms.mesh_stiffness(faults.case(study, mm, level), theta)["stiffness"] for mm, level in cases}
+
+
+def ladder_cases(study):
+    """(crack_mm, pitting) of the healthy pair and of every case of the ladder: cracks, pitting
+    levels, compound faults."""
+    return ([(0.0, "none")] + [(mm, "none") for mm in ladder.crack_lengths_mm(study)]
+            + [(0.0, level) for level in ladder.pitting_levels(study)]
+            + [(mm, level) for level, mm in ladder.compound_cases(study)])
 
 
 def _angles(base, refs):
@@ -54,9 +69,9 @@ def healthy_points(study):
     return rows
 
 
-def _minimum_row(study, healthy_min, crack_mm=0.0, pitting="none"):
+def _minimum_row(study, curves, healthy_min, crack_mm=0.0, pitting="none"):
     st = faults.case(study, crack_mm, pitting)
-    k = minimum(st)
+    k = float(curves[(crack_mm, pitting)].min())
     refs = study.references
 
     def at(angle_deg):      # a reference that lists the value at an angle as the minimum
@@ -67,23 +82,29 @@ def _minimum_row(study, healthy_min, crack_mm=0.0, pitting="none"):
                 100 * (1 - k / healthy_min), references.matching(refs, "min_tvms_reduction_percent", crack_mm, pitting))}
 
 
-def crack_table(study):
-    """Minimum TVMS over the faulty passage for each crack of the ladder, with its reduction."""
-    healthy = _minimum_row(study, 1.0)
+def crack_table(study, curves=None):
+    """Minimum TVMS over the faulty passage for each crack of the ladder, with its reduction;
+    ``curves`` (``passages``) holds the passages already computed."""
+    cracks = ladder.crack_lengths_mm(study)
+    curves = curves or passages(study, [(0.0, "none")] + [(mm, "none") for mm in cracks])
+    healthy = _minimum_row(study, curves, 1.0)
     h = healthy["min_tvms_N_per_m"]["computed"]
     healthy["reduction_percent"] = None
-    rows = [{**_minimum_row(study, h, crack_mm=mm), "crack_percent": ladder.crack_percent(study, mm)}
-            for mm in ladder.crack_lengths_mm(study)]
+    rows = [{**_minimum_row(study, curves, h, crack_mm=mm), "crack_percent": ladder.crack_percent(study, mm)}
+            for mm in cracks]
     return {"healthy": healthy, "rows": rows}
 
 
-def pitting_table(study):
-    """Minimum TVMS over the faulty passage for each pitting level, with its reduction."""
-    healthy = _minimum_row(study, 1.0)
+def pitting_table(study, curves=None):
+    """Minimum TVMS over the faulty passage for each pitting level, with its reduction;
+    ``curves`` (``passages``) holds the passages already computed."""
+    levels = ladder.pitting_levels(study)
+    curves = curves or passages(study, [(0.0, "none")] + [(0.0, level) for level in levels])
+    healthy = _minimum_row(study, curves, 1.0)
     h = healthy["min_tvms_N_per_m"]["computed"]
     healthy["reduction_percent"] = None
-    rows = [{**_minimum_row(study, h, pitting=level), "pits": len(faults.pit_layout(faults.case(study, pitting=level))[0])}
-            for level in ladder.pitting_levels(study)]
+    rows = [{**_minimum_row(study, curves, h, pitting=level), "pits": len(faults.pit_layout(faults.case(study, pitting=level))[0])}
+            for level in levels]
     return {"healthy": healthy, "rows": rows}
 
 
@@ -110,19 +131,17 @@ def compound_table(study):
     return {"angles_deg": angles, "labels": labels, "zones": zones, "rows": rows}
 
 
-def passage_curves(study):
-    """TVMS over the faulty tooth's passage of the healthy pair and of every case of the ladder:
-    rows {crack_mm, pitting, case, stiffness} (healthy, cracks, pitting levels, compound)."""
-    theta = passage(study)
-    wanted = ([(0.0, "none")] + [(mm, "none") for mm in ladder.crack_lengths_mm(study)]
-              + [(0.0, level) for level in ladder.pitting_levels(study)]
-              + [(mm, level) for level, mm in ladder.compound_cases(study)])
-    return [{"crack_mm": mm, "pitting": level, "case": ladder.case_label(mm, level),
-             "stiffness": tvms.mesh_stiffness(faults.case(study, mm, level), theta)["stiffness"]} for mm, level in wanted]
+def passage_curves(study, curves=None):
+    """TVMS over the faulty tooth's passage of the healthy pair and of every case of the ladder
+    (``ladder_cases``): rows {crack_mm, pitting, case, stiffness}."""
+    curves = curves or passages(study, ladder_cases(study))
+    return [{"crack_mm": mm, "pitting": level, "case": ladder.case_label(mm, level), "stiffness": curves[(mm, level)]}
+            for mm, level in ladder_cases(study)]
 
 
 def tables(study):
     """All TVMS tables of the study (JSON-ready)."""
-    return {"healthy_points": healthy_points(study), "crack": crack_table(study), "pitting": pitting_table(study),
-            "compound": compound_table(study)}
+    curves = passages(study, ladder_cases(study))
+    return {"healthy_points": healthy_points(study), "crack": crack_table(study, curves),
+            "pitting": pitting_table(study, curves), "compound": compound_table(study)}
 

@@ -166,10 +166,11 @@ def equal_responses(rows, tolerance=1e-9):
 
 def _fault_part(st, style, progress):
     progress("fault tables and geometry")
-    tables = {"crack": fault_tables.crack_table(st), "pitting": fault_tables.pitting_table(st),
+    passages = fault_tables.passages(st, fault_tables.ladder_cases(st))
+    tables = {"crack": fault_tables.crack_table(st, passages), "pitting": fault_tables.pitting_table(st, passages),
               "compound": fault_tables.compound_table(st)}
     theta = fault_tables.passage(st)
-    curves = fault_tables.passage_curves(st)
+    curves = fault_tables.passage_curves(st, passages)
     healthy = curves[0]
     cracks = [c for c in curves if c["crack_mm"] and c["pitting"] == "none"]
     pitted = [c for c in curves if not c["crack_mm"] and c["pitting"] != "none"]
