@@ -21,15 +21,24 @@ INFERENCE = {
     "most_probable": "crack (pinion)", "probability_healthy": 0.04,
     "hypotheses": {
         "healthy": {"probability": 0.04, "kind": "healthy", "member": None, "severity": None, "best_match": {}},
-        "crack (pinion)": {"probability": 0.9, "kind": "crack", "member": "pinion",
+        "crack (pinion)": {"probability": 0.85, "kind": "crack", "member": "pinion",
                            "severity": {"key": "fault.crack_mm", "label": "crack length", "unit": "mm",
                                         "grid": [0.4, 0.8, 1.2, 1.6, 2.0], "density": [0.05, 0.15, 0.5, 0.25, 0.05],
                                         "estimate": 1.25, "interval90": [0.75, 1.75]},
                            "best_match": {"fault.crack_mm": 1.2},
+                           "crack_start": {"starts": ["root", "tangent 30 deg", "tangent 60 deg"],
+                                           "probabilities": [0.5, 0.3, 0.2], "estimate": "root"},
                            "tooth": {"index": 7, "angle_deg": 7 * 360 / 19, "from_pulse_deg": 7 * 360 / 19,
                                      "confidence": 0.97, "posterior": [0.0] * 7 + [0.97] + [0.03 / 11] * 11}},
         "pitting (pinion)": {"probability": 0.06, "kind": "pitting", "member": "pinion", "severity": None,
-                             "best_match": {"fault.pitting": "moderate"}}},
+                             "best_match": {"fault.pitting": "moderate"}},
+        "crack + pitting (pinion)": {"probability": 0.05, "kind": "compound", "member": "pinion",
+                                     "severity": {"key": "fault.crack_mm", "label": "crack length (with pitting)",
+                                                  "unit": "mm", "grid": [0.4, 1.2, 2.0], "density": [0.2, 0.6, 0.2],
+                                                  "estimate": 1.2, "interval90": [0.4, 2.0]},
+                                     "pitting": {"levels": ["slight", "moderate", "severe"],
+                                                 "probabilities": [0.2, 0.7, 0.1], "estimate": "moderate"},
+                                     "best_match": {"fault.crack_mm": 1.2, "fault.pitting": "moderate"}}},
     "drivers": [{"feature": "log fm4", "member": "pinion", "observed": 3.2, "healthy_mean": 1.1, "healthy_sd": 0.2,
                  "z": 10.5},
                 {"feature": "log na4", "member": "gear", "observed": 1.2, "healthy_mean": 1.1, "healthy_sd": 0.2,
@@ -89,6 +98,8 @@ def test_report_with_inference_and_validation(thesis, tmp_path, monkeypatch):
     assert "Most probable: <b>crack (pinion)</b>" in html and "0.75 – 1.75" in html and "7 (p 0.97)" in html
     assert "the best-matching simulated one (crack (pinion) (fault.crack_mm = 1.2), right)" in html
     assert "pitting (pinion) and healthy" in html and "fixture note" in html
+    assert "; pitting moderate (p slight 0.20 moderate 0.70 severe 0.10)" in html     # the level's whole posterior
+    assert "; start root (p root 0.50 tangent 30 deg 0.30 tangent 60 deg 0.20)" in html
     assert "90.0 %" in html and "87.0 %" in html and "model.root = trochoid" in html
     assert html.count("<figure") == 5                          # records, averages, posterior, drivers, confusion
     assert "order-tracked by its tacho" in html and "largest change" in html

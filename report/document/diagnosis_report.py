@@ -136,6 +136,7 @@ def _render(tmp, ctx, formats, progress):
     env = jinja2.Environment(loader=jinja2.PackageLoader("gearfault.document", "templates"), autoescape=True,
                              undefined=jinja2.StrictUndefined)
     env.filters["data_uri"] = lambda svg: "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode()
+    env.globals["zip"] = zip
     template = env.get_template("diagnosis.html.j2")
     style = stylesheet(env)
     progress("HTML")
