@@ -40,7 +40,7 @@ import math
 import numpy as np
 
 from gearfault.analysis import diagnosis_library as lib_mod
-from gearfault.engine import condition, errors
+from gearfault.engine import condition, dynamics, errors
 
 FEATURES = ("residual_level", "difference_level", "sideband_level", "mesh_level", "residual_kurtosis",
             "difference_kurtosis", "difference_m6a")
@@ -61,10 +61,14 @@ def feature_names():
     return [f"{name} ({m})" for m in lib_mod.MEMBERS for name in FEATURES]
 
 
+def hunting_s(study, speed_Hz):
+    """The hunting period (s) at the driving speed speed_Hz (engine.errors.hunting_period_s)."""
+    return errors.hunting_period_s(study, dynamics.driving_teeth(study) * speed_Hz)
+
+
 def window(study, speed_Hz):
     """The default window (s) at the driving speed speed_Hz: WINDOW_MARGIN hunting periods."""
-    z = study["pinion.teeth"] if study["pair.driving"] == "pinion" else study["gear.teeth"]
-    return WINDOW_MARGIN * errors.hunting_period_s(study, z * speed_Hz)
+    return WINDOW_MARGIN * hunting_s(study, speed_Hz)
 
 
 def counts(study, speed_Hz, window_s):
@@ -88,11 +92,16 @@ def averages(x, rate_Hz, study, speed_Hz, window_s, tracked=None):
     return out
 
 
+def resampled(b, q):
+    """b at q samples per revolution (Fourier resampling, scipy.signal.resample), as it is if it has them."""
+    from scipy import signal as sp
+    return b if b.size == q else sp.resample(b, q)
+
+
 def align(a, b):
     """(b rotated to a, phi in revolutions [0, 1)): module doc; b is first resampled (Fourier) to a's length."""
-    from scipy import signal as sp
     q = a.size
-    b = b if b.size == q else sp.resample(b, q)
+    b = resampled(b, q)
     A, B = np.fft.rfft(a - a.mean()), np.fft.rfft(b - b.mean())
     n = ALIGN_UPSAMPLE * q
     c = np.fft.irfft(A * np.conj(B), n=n)
@@ -137,8 +146,7 @@ def features(record, baseline, study, window_s, tacho_member=None):
     for m in lib_mod.MEMBERS:
         (n, a), (nb, b) = rec[m], base[m]
         if tacho_member == m:
-            from scipy import signal as sp
-            aligned, phi, how = (b if b.size == a.size else sp.resample(b, a.size)), 0.0, "tacho"
+            aligned, phi, how = resampled(b, a.size), 0.0, "tacho"
         else:
             (aligned, phi), how = align(a, b), "cross-correlation"
         teeth = lib_mod.members(study, record[2])[m][1]
@@ -158,9 +166,7 @@ def pair(study, rate_Hz, snr_range, seed, matched=False):
         base = base.with_values({"dynamics.input_speed_Hz": base_speed})
     if study["errors.iso1328_grade"] > 0:
         base = base.with_values({"errors.seed": rec["errors.seed"]})
-    z = study["pinion.teeth"] if study["pair.driving"] == "pinion" else study["gear.teeth"]
-    hunting = errors.hunting_period_s(study, z * study["dynamics.input_speed_Hz"])
-    starts = np.random.default_rng([seed, 1]).uniform(0.0, hunting, 2)
+    starts = np.random.default_rng([seed, 1]).uniform(0.0, hunting_s(study, study["dynamics.input_speed_Hz"]), 2)
     return (rec, speed), (base, base_speed), tuple(float(s) for s in starts)
 
 

@@ -127,18 +127,25 @@ def hypotheses(study, crack_nodes=CRACK_NODES):
     return out
 
 
+def _crack_by_second(study, name, kind, crack_nodes, seconds):
+    """[(name with the member, kind, member, "fault.crack_mm", [([crack mm, second], study
+    values)])] of each member: block by block of ``seconds`` [(second severity, its study
+    values)], at each the crack at crack_nodes (fractions) of the member's q_max."""
+    out = []
+    for m in MEMBERS:
+        q = crack_max_mm(study, m)
+        out.append((f"{name} ({m})", kind, m, "fault.crack_mm",
+                    [([round(f * q, 4), second], {"fault.gear": m, "fault.crack_mm": round(f * q, 4), **values})
+                     for second, values in seconds for f in crack_nodes]))
+    return out
+
+
 def compound_hypotheses(study, crack_nodes=COMPOUND_CRACK_NODES):
     """[(name, "compound", member, "fault.crack_mm", [([crack mm, level], study values)])]: crack
     + pitting of one tooth of each member, its nodes level by level (PITTING_LEVELS 1, 2, 3), at
     each the crack at crack_nodes (fractions) of the member's q_max."""
-    out = []
-    for m in MEMBERS:
-        q = crack_max_mm(study, m)
-        out.append((f"crack + pitting ({m})", "compound", m, "fault.crack_mm",
-                    [([round(f * q, 4), float(i + 1)], {"fault.gear": m, "fault.crack_mm": round(f * q, 4),
-                                                        "fault.pitting": lvl})
-                     for i, lvl in enumerate(PITTING_LEVELS) for f in crack_nodes]))
-    return out
+    return _crack_by_second(study, "crack + pitting", "compound", crack_nodes,
+                            [(float(i + 1), {"fault.pitting": level}) for i, level in enumerate(PITTING_LEVELS)])
 
 
 def start_values(index):
@@ -155,13 +162,8 @@ def start_hypotheses(study, crack_nodes=START_CRACK_NODES):
     trochoid (the classical tooth's crack starts at its root by construction)."""
     if study["model.root"] != "trochoid":
         return []
-    out = []
-    for m in MEMBERS:
-        q = crack_max_mm(study, m)
-        out.append((f"crack ({m})", "crack", m, "fault.crack_mm",
-                    [([round(f * q, 4), float(i)], {"fault.gear": m, "fault.crack_mm": round(f * q, 4), **start_values(i)})
-                     for i in range(1, len(CRACK_STARTS)) for f in crack_nodes]))
-    return out
+    return _crack_by_second(study, "crack", "crack", crack_nodes,
+                            [(float(i), start_values(i)) for i in range(1, len(CRACK_STARTS))])
 
 
 def compound_draws(draws):

@@ -594,19 +594,22 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
         f = paired(values, s) if baseline else held_out(study, values, rate_Hz, window, snr, s)[0]
         return classify(f, values, truth)
 
+    def row(classified, values, truth):
+        """A judged record as ``_tally`` reads it."""
+        best, hyps, kind, sev, true_value, inside = classified
+        return (truth, best, kind, sev, true_value, inside, hyps[truth].get("pitting"), values,
+                hyps[truth].get("crack_start"))
+
     judged, refined, unrefined, speed_errors, refused = [], [], [], [], 0
     for r in range(records):
         truth, values = cases[r % len(cases)]
         s = seed * 1_000_003 + r
         seeds.append(lib_mod.HELD_OUT_SEEDS + s)
         if baseline:
-            best, hyps, kind, sev, true_value, inside = classify(paired(values, s), values, truth)
+            judged.append(row(judge(values, truth, s), values, truth))
         else:
             part, rate, st, true_speed = held_out_record(study, values, rate_Hz, window, snr, s)
-            best, hyps, kind, sev, true_value, inside = classify(lib_mod.features(part, rate, st, true_speed), values,
-                                                                 truth)
-        judged.append((truth, best, kind, sev, true_value, inside, hyps[truth].get("pitting"), values,
-                       hyps[truth].get("crack_start")))
+            judged.append(row(classify(lib_mod.features(part, rate, st, true_speed), values, truth), values, truth))
         if tolerance:
             stated = stated_speed(true_speed, tolerance, s)
             unrefined.append(classify(lib_mod.features(part, rate, st, stated), values, truth)[0] == truth)
@@ -616,10 +619,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
                 refused += 1
                 continue
             speed_errors.append(estimate / true_speed - 1)
-            best, hyps, kind, sev, true_value, inside = classify(lib_mod.features(part, rate, st, estimate), values,
-                                                                 truth)
-            refined.append((truth, best, kind, sev, true_value, inside, hyps[truth].get("pitting"), values,
-                            hyps[truth].get("crack_start")))
+            refined.append(row(classify(lib_mod.features(part, rate, st, estimate), values, truth), values, truth))
         if progress:
             progress(f"validation: record {r + 1}/{records}")
     mismatch = []

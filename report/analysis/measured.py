@@ -69,7 +69,7 @@ def read(study, signal, column, rate_Hz, speed_Hz, tacho, tacho_column, member, 
     (a stated speed must agree within TACHO_SPEED_TOLERANCE); without one the stated speed refined
     within ``tolerance`` % (engine.speed_estimate.refine)."""
     from gearfault.engine import condition, recording, speed_estimate
-    name = (lambda o: o) if option == "--signal" else (lambda o: f"{option}-{o[2:]}")
+    name = lambda flag: recording.option_name(option, flag)
     low, high = KEYS["dynamics.input_speed_Hz"].low, KEYS["dynamics.input_speed_Hz"].high
     given = ((name("--rate-Hz"), rate_Hz, 1.0, 1e9),) + (((name("--speed-Hz"), speed_Hz, low, high),)
                                                         if speed_Hz is not None else ())

@@ -126,12 +126,18 @@ def clipped_run(x):
     return longest
 
 
+def option_name(option, flag):
+    """The command-line flag (e.g. --rate-Hz) of the record given by ``option``: the flag itself for
+    --signal, else the record's own (--baseline-rate-Hz for --baseline)."""
+    return flag if option == "--signal" else f"{option}-{flag[2:]}"
+
+
 def check(x, rate_Hz, slowest_Hz, mesh_Hz, option="--signal"):
     """StudyError (one line) for a record that cannot be diagnosed: not finite, constant, clipped
     (CLIP_RUN equal extreme samples in a row), sampled below MIN_RATE_MESH f_m, or shorter than
     one revolution of the slower member; ``option`` names the record (its rate: ``option``-rate-Hz
     unless it is --signal)."""
-    rate_option = "--rate-Hz" if option == "--signal" else f"{option}-rate-Hz"
+    rate_option = option_name(option, "--rate-Hz")
     if x.ndim != 1 or x.size < 2:
         raise StudyError(f"{option}: {x.size} samples; a record needs at least one revolution of each member")
     bad = np.flatnonzero(~np.isfinite(x))
