@@ -206,11 +206,14 @@ def fault_overrides(args):
 
 
 def _non_finite(data, path=""):
-    """The path of the first non-finite number in a JSON-like value, or None."""
-    if isinstance(data, float) and not math.isfinite(data):
-        return path or "value"
+    """The path of the first non-finite number in a JSON-like value, or None (a path is spelled
+    out only for a container or the number found, not for every number of a long curve)."""
+    if isinstance(data, float):
+        return None if math.isfinite(data) else path or "value"
     items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, (list, tuple)) else ()
     for k, v in items:
+        if isinstance(v, float) and math.isfinite(v) or not isinstance(v, (float, dict, list, tuple)):
+            continue
         found = _non_finite(v, f"{path}.{k}" if isinstance(k, str) and path else f"{path}[{k}]" if path else str(k))
         if found:
             return found
@@ -223,10 +226,18 @@ def _print_json(data):
     if bad:
         raise ArithmeticError(f"{bad}: not a finite number for this study (too few samples for the quantity?); "
                               "no result printed")
-    print(json.dumps(data, indent=1, allow_nan=False))
+    chunks = []                     # written in batches: neither the whole text nor a write per number
+    for chunk in json.JSONEncoder(indent=1, allow_nan=False).iterencode(data):
+        chunks.append(chunk)
+        if len(chunks) == 65536:
+            sys.stdout.write("".join(chunks))
+            chunks.clear()
+    sys.stdout.write("".join(chunks) + "\n")
 
 
 def _tvms(args, st):
+    import numpy as np
+
     from gearfault import api
     from gearfault.engine import loaded_contact, tvms as tvms_mod
     degs, r = api.tvms_table(st, args.at_deg, args.points)
@@ -237,8 +248,8 @@ def _tvms(args, st):
             "study": st.label,
             "angle_deg": degs.tolist(),
             "stiffness_N_per_m": r["stiffness"].tolist(),
-            "double_contact": [bool(d > 0.5) for d in r["double_contact"]],
-            "pair_loads_N": [[float(a), float(b)] for a, b in zip(r["pair1_load"], r["pair2_load"])],
+            "double_contact": (r["double_contact"] > 0.5).tolist(),
+            "pair_loads_N": np.column_stack([r["pair1_load"], r["pair2_load"]]).tolist(),
             "options": tvms_mod.model_options(st),
             "zones": tvms_mod.zones(st),
             "summary": summ,
@@ -248,7 +259,7 @@ def _tvms(args, st):
         if loaded_contact.active(st):
             out["loaded_contact"] = {
                 "contact_extent": st["model.contact_extent"],
-                "pair_loads_N": [[float(r[f"pair{j}_load"][i]) for j in range(4)] for i in range(degs.size)],
+                "pair_loads_N": np.column_stack([r[f"pair{j}_load"] for j in range(4)]).tolist(),
                 "transmission_error_m": r["transmission_error"].tolist(),
                 "loaded_pairs": [int(n) for n in r["loaded_pairs"]],
             }
@@ -676,6 +687,8 @@ def main(argv=None):
         if args.command in ("keys", "init"):
             (_keys if args.command == "keys" else _init)(args)
             return 0
+        if args.command == "tvms":
+            _numpy_without_blas_threads()
         extra = fault_overrides(args) if args.command in ("tvms", "simulate") else []
         if args.command == "simulate" and args.save:
             _check_save(args.save)
@@ -703,6 +716,21 @@ def main(argv=None):
               file=sys.stderr)
         return 1
     return 0
+
+
+def _numpy_without_blas_threads():
+    """Load numpy with one OpenBLAS thread, if it is not loaded yet: tvms evaluates the generated
+    C through ctypes and does no BLAS work, and starting OpenBLAS's thread pool is a third of
+    numpy's import (cold start: tests/test_bench_cli.py). The environment is left as it was."""
+    if "numpy" in sys.modules:
+        return
+    saved = os.environ.get("OPENBLAS_NUM_THREADS")
+    os.environ["OPENBLAS_NUM_THREADS"] = saved or "1"
+    try:
+        import numpy  # noqa: F401
+    finally:
+        if saved is None:
+            del os.environ["OPENBLAS_NUM_THREADS"]
 
 
 def _one_line(err):

@@ -123,3 +123,16 @@ def test_fem_without_the_extra_names_it(tmp_path):
     for args in (["fem"], ["tvms", "--set", "model.lambda_source=fem"]):
         done = subprocess.run([sys.executable, "-m", "gearfault", *args], capture_output=True, text=True, env=env)
         assert_one_line_error(done, "[fem] extra", ignore_warnings=True)
+
+
+def test_strict_json_names_the_first_non_finite_number():
+    """The --json output's check (cli._non_finite): the path of the first non-finite number in
+    nested data, None when every number is finite (ints, bools, strings and None pass)."""
+    import math
+
+    from gearfault import cli
+    ok = {"a": [1.0, 2, True, None, "x"], "b": {"c": [[1.0, -0.0], []]}, "d": 1e308}
+    assert cli._non_finite(ok) is None
+    assert cli._non_finite({**ok, "b": {"c": [[1.0, math.nan]]}}) == "b.c[0][1]"
+    assert cli._non_finite({"a": [0.5, -math.inf]}) == "a[1]"
+    assert cli._non_finite(math.inf) == "value" and cli._non_finite([1.0, math.nan]) == "1"

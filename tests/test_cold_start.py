@@ -2,6 +2,7 @@
 uses them, so `gearfault --version` loads no numpy and `gearfault tvms` none of scipy, pandas,
 the dynamics, the documents or the build-time tools (their CPU: tests/test_bench_cli.py)."""
 import json
+import os
 import subprocess
 import sys
 
@@ -44,3 +45,15 @@ def test_the_public_names_are_the_modules_objects():
     assert gearfault.__version__.count(".") >= 1
     with pytest.raises(AttributeError, match="no_such_name"):
         gearfault.no_such_name  # noqa: B018
+
+
+def test_tvms_starts_one_blas_thread_and_leaves_the_environment():
+    """`gearfault tvms` does no BLAS work: numpy is loaded with one OpenBLAS thread, and the
+    environment variable that asked for it is removed again."""
+    code = ("import os, sys; from gearfault.cli import main; status = main(['tvms', '--at-deg', '5.24']); "
+            "from threadpoolctl import threadpool_info; "
+            "print(status, os.environ.get('OPENBLAS_NUM_THREADS'), "
+            "sorted({i['num_threads'] for i in threadpool_info() if i['internal_api'] == 'openblas'}))")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert done.stdout.strip().splitlines()[-1] == "0 None [1]", done.stdout + done.stderr
