@@ -38,7 +38,8 @@ def test_first_use_compile_cpu_per_unit(tmp_path):
 
 
 def test_readme_quotes_the_carried_compile_figures():
-    """The Quick start's first-use sentence gives the manifest's figures (rounded as printed)."""
+    """The Quick start's first-use sentence gives the manifest's figures (rounded as printed), and
+    the progress message it quotes is the one the loader prints (generated._announce)."""
     text = " ".join(README.read_text().split())
     carried = {u: generated.UNITS[u]["compile_cpu_s"] for u in generated.UNITS}
     report = sum(carried[u] for u in REPORT_UNITS)
@@ -47,6 +48,8 @@ def test_readme_quotes_the_carried_compile_figures():
                        r"([\d.]+) s for a thesis report.*?the 64-entry pit model ([\d.]+) s", text)
     assert quoted, "README: the first-use sentence of the Quick start"
     assert [float(g) for g in quoted.groups()] == [round(carried["healthy"], 1), round(report, 1), round(pit64, 1)]
+    title = generated.UNITS["faulty_tooth_compliance_full"]["title"]
+    assert f"(`gearfault: compiling {title} (one time, ~{pit64:.0f} s CPU)`)" in text
 
 
 @pytest.mark.parametrize("command", [["tvms"], ["simulate"]])

@@ -1,6 +1,10 @@
 """Benchmark (``invoke bench``): synchronous averages and indicators of both members of the
 thesis pair from a 60 s record at 50 kHz (3,000,000 samples), in CPU time (time.process_time);
-the bound of issue 26: <= 2 s, at a constant speed and order-tracked by a tacho."""
+the README's bounds ("Diagnosis"), read from it: at a stated constant speed (refined from the
+record) and order-tracked by a tacho (issue 26's bound, 2 s)."""
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,10 +14,21 @@ from gearfault.engine import replay
 
 pytestmark = pytest.mark.bench
 
-BOUND_S = 2.0
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def readme_bounds_s():
+    """{"stated", "tacho"}: the README's bounds on the averages and indicators of a 60 s record
+    at 50 kHz (s CPU), at a stated speed and with a tacho."""
+    stated = re.search(r"both members of a 60 s record at 50 kHz take under ([\d.]+) s CPU at a stated constant speed"
+                       r" .*? and under ([\d.]+) s order-tracked by a tacho", " ".join(README.read_text().split()))
+    assert stated, "the README states the cost of a minute's diagnosis (Diagnosis)"
+    return dict(zip(("stated", "tacho"), map(float, stated.groups())))
 
 
 def test_diagnose_a_minute_at_50_kHz(thesis):
+    """A constant 20 Hz stated, refined from the record first (engine.speed_estimate, a
+    harmonic-summed chirp-z periodogram: most of the time), then averages and indicators."""
     rate = 50_000.0
     t = np.arange(int(60 * rate)) / rate
     x = np.cos(2 * np.pi * 960 * t) + np.random.default_rng(0).normal(0, 0.1, t.size)
@@ -21,7 +36,7 @@ def test_diagnose_a_minute_at_50_kHz(thesis):
     cpu, out = least_cpu(lambda: diagnose(thesis, x, rate, 20.0), 3)
     print(f"diagnose of 60 s at 50 kHz: {cpu:.3f} s CPU")
     assert out["members"]["gear"]["revolutions"] == 1200
-    assert cpu <= BOUND_S
+    assert cpu < readme_bounds_s()["stated"]
 
 
 def test_diagnose_a_minute_at_50_kHz_with_a_tacho(thesis):
@@ -36,4 +51,4 @@ def test_diagnose_a_minute_at_50_kHz_with_a_tacho(thesis):
     cpu, out = least_cpu(lambda: diagnose(thesis, x, rate, tacho=tacho), 3)
     print(f"diagnose of 60 s at 50 kHz with a tacho: {cpu:.3f} s CPU")
     assert out["members"]["gear"]["revolutions"] == 1199 and out["speed_Hz"] == pytest.approx(20.0, rel=1e-3)
-    assert cpu <= BOUND_S
+    assert cpu < readme_bounds_s()["tacho"]

@@ -54,6 +54,13 @@ def readme_bounds():
     return tuple(map(float, stated.groups()))
 
 
+def readme_ratio(pattern, where):
+    """A cost ratio the README states (``pattern`` with one group), read from it."""
+    stated = re.search(pattern, " ".join(README.read_text().split()))
+    assert stated, f"the README states the cost ratio ({where})"
+    return float(stated.group(1))
+
+
 def test_marginal_cost_per_simulated_second(thesis):
     """Each duration timed for the stepper and api.simulate in turn (the same load on a shared
     machine), least of five; the command line least of five too (its start-up, the imports and
@@ -153,15 +160,22 @@ def test_thirteen_thesis_cases_against_their_exact_step_tables(thesis, monkeypat
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the peak from /proc/self/status")
 def test_a_hundred_seconds_stream_in_bounded_memory():
+    """`gearfault simulate --duration 100` streams: its CPU and peak memory within the README's
+    bounds (Command line)."""
+    stated = re.search(r"gearfault simulate --duration 100 +# under ([\d.]+) s CPU and ([\d.]+) MB", README.read_text())
+    assert stated, "the README states the cost of a 100 s simulation (Command line)"
+    cpu_bound, peak_bound = map(float, stated.groups())
     used, peak = cli_peak("simulate", "--duration", "100", "--json")
-    print(f"\n`gearfault simulate --duration 100`: {used:.1f} s CPU, peak {peak:.0f} MB")
-    assert peak < 500
+    print(f"\n`gearfault simulate --duration 100`: {used:.1f} s CPU, peak {peak:.0f} MB "
+          f"(README: under {cpu_bound:g} s and {peak_bound:g} MB)")
+    assert used < cpu_bound and peak < peak_bound
 
 
 def test_contact_models_cost_at_most_three_times_the_linear_one(thesis):
     """Per simulated second (slope over durations, tables built first, each duration timed for
     the three models in turn, least of three), on the 70 % crack with severe pitting, which loses
-    contact: separation and backlash (a 0.01 um gap: back-flank impacts too) beside linear."""
+    contact: separation and backlash (a 0.01 um gap: back-flank impacts too) beside linear, within
+    the README's ratio (Dynamics, Contact)."""
     base = thesis.with_values({"fault.crack_percent": 70.0, "fault.pitting": "severe"})
     models = {"linear": base, "separation": base.with_values({"dynamics.contact": "separation"}),
               "backlash": base.with_values({"dynamics.contact": "backlash", "dynamics.backlash_um": 0.01})}
@@ -173,14 +187,15 @@ def test_contact_models_cost_at_most_three_times_the_linear_one(thesis):
         f"{name} {per_second[name] * 1e3:.1f} ms ({counts[name].separations} separations, "
         f"{counts[name].back_contacts} back impacts in 0.4 s)" for name in models))
     assert counts["separation"].separations > 0 and counts["backlash"].back_contacts > 0
-    assert per_second["separation"] <= 3 * per_second["linear"] and per_second["backlash"] <= 3 * per_second["linear"]
+    bound = readme_ratio(r"The contact models cost under ([\d.]+)× the linear one per simulated second", "Contact")
+    assert per_second["separation"] < bound * per_second["linear"] and per_second["backlash"] < bound * per_second["linear"]
 
 
 def test_transmission_errors_cost_per_simulated_second(thesis):
     """Per simulated second (slope over durations, tables first, timed in turn, least of three):
     the healthy thesis study without errors, with ISO grade 6 tooth errors and eccentricities
-    (e evaluated per step on the fly over the 0.95 s hunting period), linear and separation; the
-    error tables' build time beside the plain tables'."""
+    (e evaluated per step on the fly over the 0.95 s hunting period), linear and separation, within
+    the README's ratio (Transmission errors); the error tables' build time beside the plain tables'."""
     errs = {"errors.iso1328_grade": 6, "errors.eccentricity_pinion_um": 5.0, "errors.eccentricity_gear_um": 5.0}
     models = {"linear": thesis, "linear + errors": thesis.with_values(errs),
               "separation": thesis.with_values({"dynamics.contact": "separation"}),
@@ -192,5 +207,6 @@ def test_transmission_errors_cost_per_simulated_second(thesis):
     per_second = per_simulated_second(models, [0.95, 1.9, 2.85], stream)
     print("\nper simulated second (CPU), healthy thesis study: " + ", ".join(
         f"{name} {per_second[name] * 1e3:.1f} ms (tables {build[name] * 1e3:.0f} ms)" for name in models))
-    assert per_second["linear + errors"] <= 3 * per_second["linear"]
-    assert per_second["separation + errors"] <= 3 * per_second["separation"]
+    bound = readme_ratio(r"the errors make a simulated second at most ([\d.]+)× as expensive", "Transmission errors")
+    assert per_second["linear + errors"] <= bound * per_second["linear"]
+    assert per_second["separation + errors"] <= bound * per_second["separation"]

@@ -4,8 +4,10 @@ at a stated speed off within 2 %, refined), recomputed and
 compared with the run pinned in tests/pinned/diagnosis_validation.json (the README's
 table; `invoke diagnosis-validation` writes it for every run of tasks.DIAGNOSIS_RUNS); the check
 of issue 26: the fault type right and the 90 % interval holding the true severity in about 90 %
-of the records."""
+of the records; a diagnosis with the library cached within the README's bound ("Diagnosis"),
+read from it."""
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -15,6 +17,14 @@ from gearfault.analysis import inference
 pytestmark = pytest.mark.bench
 
 PINNED = Path(__file__).resolve().parent / "pinned" / "diagnosis_validation.json"
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def readme_cached_bound_s():
+    """The README's bound on a diagnosis with the library cached (s CPU)."""
+    stated = re.search(r"a diagnosis with the library cached takes at most ([\d.]+) s CPU", " ".join(README.read_text().split()))
+    assert stated, "the README states the cost of a cached diagnosis (Diagnosis, Costs)"
+    return float(stated.group(1))
 
 
 def test_thesis_validation_is_the_pinned_one(thesis):
@@ -35,7 +45,7 @@ def test_thesis_validation_is_the_pinned_one(thesis):
 
 def test_a_cached_diagnosis_takes_seconds(thesis):
     """infer on a 1.6 mm crack record with the thesis library cached (the first diagnosis builds
-    it: its CPU time is the pinned run's "library" "cpu_s"): at most 10 s CPU."""
+    it: its CPU time is the pinned run's "library" "cpu_s"): within the README's bound."""
     import time
     from gearfault.analysis import diagnosis_library as library
     st, speed = library.nuisance(thesis.with_values({"fault.crack_mm": 1.6}), 50000.0, (18.0, 22.0),
@@ -47,13 +57,13 @@ def test_a_cached_diagnosis_takes_seconds(thesis):
     cpu = time.process_time() - start
     print(f"cached diagnosis: {cpu:.2f} s CPU; library {out['library']}")
     assert out["library"]["cached"] and out["most_probable"] == "crack (pinion)"
-    assert cpu <= 10.0
+    assert cpu <= readme_cached_bound_s()
 
 
 def test_a_cached_diagnosis_with_a_tacho_locates_the_tooth(thesis):
     """A 1.6 mm pinion crack on tooth 5 (the tooth-0 record 5 mesh periods later: tests/test_tooth_location.py),
     replayed at +-2 % speed with 20 dB noise and a tacho on the pinion, diagnosed through api.diagnose
-    with the library cached: the crack, on tooth 5, in at most 10 s CPU."""
+    with the library cached: the crack, on tooth 5, within the README's bound."""
     import time
 
     import numpy as np
@@ -75,7 +85,7 @@ def test_a_cached_diagnosis_with_a_tacho_locates_the_tooth(thesis):
     print(f"cached diagnosis with a tacho: {cpu:.2f} s CPU")
     assert inf["library"]["cached"] and inf["most_probable"] == "crack (pinion)"
     assert inf["hypotheses"]["crack (pinion)"]["tooth"]["index"] == 5
-    assert cpu <= 10.0
+    assert cpu <= readme_cached_bound_s()
 
 
 BASELINE_RUN = "thesis pair, ISO 1328 grade 6 teeth, with a baseline record"
@@ -98,7 +108,7 @@ def test_baseline_validation_is_the_pinned_one(thesis):
 def test_a_cached_diagnosis_against_a_baseline_takes_seconds(thesis):
     """A held-out 1.6 mm pinion crack pair of grade 6 teeth (analysis.baseline.pair) diagnosed
     through api.diagnose with its baseline, the library of pairs cached: a fault of the pinion (the
-    validation confuses pinion cracks and pitting: README), in at most 10 s CPU."""
+    validation confuses pinion cracks and pitting: README), within the README's bound."""
     import time
 
     from gearfault.analysis import baseline as bl
@@ -120,4 +130,4 @@ def test_a_cached_diagnosis_against_a_baseline_takes_seconds(thesis):
     cpu = time.process_time() - begin
     print(f"cached diagnosis against a baseline: {cpu:.2f} s CPU, most probable {inf['most_probable']}")
     assert inf["library"]["cached"] and inf["most_probable"] in ("crack (pinion)", "pitting (pinion)")
-    assert cpu <= 10.0
+    assert cpu <= readme_cached_bound_s()

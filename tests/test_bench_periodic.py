@@ -1,10 +1,13 @@
-"""Benchmarks of the periodic steady state (issue 22's cost bounds): a linear case's orbit plus
-its two-revolution record against the fixed-settle transient it replaces (0.05 s of settling
-from static equilibrium, then the record), at most 1x; a separating (shooting) case at most 3x;
-and the cost per speed of `response` against the time-marched sweep of earlier versions (each
-speed marched 0.02 s from the previous state, then recorded). CPU time, the tables built in
-every run (caches cleared), the better of 3 runs."""
+"""Benchmarks of the periodic steady state (issue 22's cost bounds, 1x and 3x, with a tenth for
+timing noise): a linear case's orbit plus its two-revolution record against the fixed-settle
+transient it replaces (0.05 s of settling from static equilibrium, then the record); a
+separating (shooting) case; and the cost per speed of `response` against the time-marched sweep
+of earlier versions (each speed marched 0.02 s from the previous state, then recorded). The
+bounds are the README's ("Steady state and stability"), read from it. CPU time, the tables
+built in every run (caches cleared), the better of 3 runs."""
+import re
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +16,17 @@ from gearfault import api
 from gearfault.engine import dynamics
 
 pytestmark = pytest.mark.bench
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def readme_bounds():
+    """{"linear", "shooting", "response"}: the README's cost ratios of the steady state."""
+    stated = re.search(r"a linear case's orbit and record cost at most ([\d.]+)× the fixed-settle transient .*?"
+                       r"a shooting case at most ([\d.]+)× it; a `response` speed on continued orbits costs under "
+                       r"([\d.]+)× a time-marched one", " ".join(README.read_text().split()))
+    assert stated, "the README states the steady state's cost (Steady state and stability)"
+    return dict(zip(("linear", "shooting", "response"), map(float, stated.groups())))
 
 
 def _clear():
@@ -30,11 +44,12 @@ def _cpu(fn, repeats=3):
     return best
 
 
-@pytest.mark.parametrize("name, values, bound", [
-    ("linear, 2.66 mm crack", {"fault.crack_mm": 2.66}, 1.0),
+@pytest.mark.parametrize("name, values, kind", [
+    ("linear, 2.66 mm crack", {"fault.crack_mm": 2.66}, "linear"),
     ("separation, 3.72 mm crack + moderate pits", {"fault.crack_mm": 3.72, "fault.pitting": "moderate",
-                                                   "dynamics.contact": "separation"}, 3.0)])
-def test_steady_state_costs_no_more_than_the_settled_transient(thesis, name, values, bound):
+                                                   "dynamics.contact": "separation"}, "shooting")])
+def test_steady_state_costs_no_more_than_the_settled_transient(thesis, name, values, kind):
+    bound = readme_bounds()[kind]
     st = thesis.with_values(values)
     duration = 2 * dynamics.timing(st)["fault_revolution_s"]
     old = st.with_values({"dynamics.steady_state": "transient", "dynamics.settle_s": 0.05})
@@ -44,7 +59,7 @@ def test_steady_state_costs_no_more_than_the_settled_transient(thesis, name, val
     print(f"\n{name}: periodic steady state {new_cpu * 1e3:.1f} ms, 0.05 s settle + record {old_cpu * 1e3:.1f} ms "
           f"CPU ({new_cpu / old_cpu:.2f}x; bound {bound}x); records differ by "
           f"{np.abs(a.displacement - b.displacement).max() / np.abs(a.displacement).max():.1e} of the peak")
-    assert new_cpu <= bound * old_cpu * 1.1
+    assert new_cpu <= bound * old_cpu
     assert np.allclose(a.displacement, b.displacement, rtol=0, atol=1e-3 * np.abs(a.displacement).max())
 
 
@@ -64,4 +79,4 @@ def test_response_cost_per_speed_against_the_time_marched_sweep(thesis):
     old_cpu = _cpu(marched, 1) / 16
     print(f"\nresponse, backlash at light load: {new_cpu * 1e3:.1f} ms per speed on periodic orbits, "
           f"{old_cpu * 1e3:.1f} ms time-marched ({new_cpu / old_cpu:.2f}x)")
-    assert new_cpu < 5 * old_cpu
+    assert new_cpu < readme_bounds()["response"] * old_cpu

@@ -1,9 +1,10 @@
 """Benchmark (``invoke bench``): the README's main command, the thesis report, built clean
 (``gearfault report --no-cache``: nothing of an earlier build reused) in a child process, CPU
 time (user + system of it and of the compilers it runs): first from an empty cache (the
-compiled units and the formula SVGs made on the way), then again with them cached. The bounds
-are the README's (Layout), read from it, so the figures there cannot go stale; issue 23's goal,
-30 s from an empty cache, is printed beside them."""
+compiled units and the formula SVGs made on the way), then again with them cached (without
+``--no-cache``: the report cache is empty, so it renders everything too, and stores the build),
+then unchanged (a copy of that build). The bounds are the README's (Layout), read from it, so the
+figures there cannot go stale; issue 23's goal, 30 s from an empty cache, is printed beside them."""
 import os
 import re
 import sys
@@ -25,11 +26,17 @@ def test_clean_report_cpu_is_the_readmes(tmp_path):
     stated = re.search(pattern, README.read_text(), flags=re.S)
     assert stated, "the README states the clean report's cost (Layout)"
     cached_bound, empty_bound = map(float, stated.groups())
+    rebuild = re.search(r"an unchanged rebuild is a copy,\s+under ([\d.]+) s CPU for the whole command", README.read_text())
+    assert rebuild, "the README states the cost of an unchanged rebuild (Layout)"
+    rebuild_bound = float(rebuild.group(1))
     env = {**os.environ, "GEARFAULT_CACHE": str(tmp_path / "cache")}
-    command = [sys.executable, "-m", "gearfault", "report", "--no-cache", "--out"]
-    empty = children_cpu(command + [str(tmp_path / "first")], env)
-    cached = children_cpu(command + [str(tmp_path / "second")], env)
+    command = [sys.executable, "-m", "gearfault", "report"]
+    empty = children_cpu(command + ["--no-cache", "--out", str(tmp_path / "first")], env)
+    cached = children_cpu(command + ["--out", str(tmp_path / "second")], env)
+    unchanged = children_cpu(command + ["--out", str(tmp_path / "third")], env)
     assert (tmp_path / "second" / "report.pdf").stat().st_size > 0
+    assert (tmp_path / "third" / "report.pdf").read_bytes() == (tmp_path / "second" / "report.pdf").read_bytes()
     print(f"\nclean thesis report (CPU, with compilers): {empty:.1f} s from an empty cache, {cached:.1f} s with the "
-          f"compiled units and formulas cached (README: under {empty_bound:g} and {cached_bound:g} s; goal {GOAL_S:g} s)")
-    assert cached < cached_bound and empty < empty_bound
+          f"compiled units and formulas cached (README: under {empty_bound:g} and {cached_bound:g} s; goal {GOAL_S:g} s); "
+          f"unchanged rebuild {unchanged:.2f} s (README: under {rebuild_bound:g} s)")
+    assert cached < cached_bound and empty < empty_bound and unchanged < rebuild_bound

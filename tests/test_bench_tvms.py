@@ -1,8 +1,12 @@
 """Benchmark (``invoke bench``; not part of the normal test run): the thesis pair's TVMS over one
 revolution of the driving gear at 0.01 deg (36,000 angles), generated C against a plain
 scipy.integrate.quad + brentq evaluation of the same sympy formulas, measured side by side in
-CPU time (time.process_time; the command line's in its children's getrusage), ratios asserted."""
+CPU time (time.process_time; the command line's in its children's getrusage), ratios asserted;
+the faulted and many-pit curves against the README's figures ("Pits of their own size"), read
+from it, so they cannot go stale."""
+import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +16,19 @@ from gearfault import generated
 from gearfault.engine import faults, tvms
 
 pytestmark = pytest.mark.bench
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def readme_pit_costs():
+    """(faulted curve over the healthy one, 3 random pits over the severe preset, the 33-pit
+    curve's CPU s): the README's bounds."""
+    text = " ".join(README.read_text().split())
+    stated = re.search(r"a faulted curve of 36 000 angles \(70 % crack \+ severe\) takes less than ([\d.]+)× the healthy one"
+                       r".*?3 random pits under ([\d.]+)× the severe preset .*?its curve of 36 000 angles takes under "
+                       r"([\d.]+) s CPU", text)
+    assert stated, "the README states the pit curves' costs (Pits of their own size)"
+    return tuple(map(float, stated.groups()))
 
 
 def test_tvms_revolution_speed_against_quad(thesis, reference):
@@ -53,7 +70,7 @@ def test_faulted_curve_costs_at_most_twice_the_healthy_one(thesis):
     print(f"\nfaulted TVMS, 36,000 angles: {t_f * 1e3:.1f} ms vs healthy {t_h * 1e3:.1f} ms = {t_f / t_h:.2f}x "
           f"(faulty-tooth function at {100 * near:.1f} % of the angles; at all angles it would take {t_all * 1e3:.1f} ms "
           f"= {t_all / t_h:.2f}x)")
-    assert t_f < 2 * t_h
+    assert t_f < readme_pit_costs()[0] * t_h
 
 
 def _unlaned(slots, p):
@@ -96,6 +113,8 @@ def test_many_pit_curve_runs_the_instance_of_its_size(thesis):
     print(f"\n  33 random pits, faulty-tooth angles only: laned {t_laned * 1e3:.1f} ms, full 64-entry instance "
           f"{t_full * 1e3:.1f} ms ({t_full / t_laned:.2f}x); largest relative difference "
           f"{np.max(np.abs(laned_k[:, 0] / full_k[:, 0] - 1)):.1e}")
-    assert times["3 random pits"] < 1.3 * times["severe + 3.72 mm"]
+    _, few_bound, many_bound_s = readme_pit_costs()
+    assert times["3 random pits"] < few_bound * times["severe + 3.72 mm"]
+    assert times["33 random pits"] < many_bound_s
     assert t_full > 2 * t_laned
     np.testing.assert_allclose(laned_k[:, 0], full_k[:, 0], rtol=1e-13)
