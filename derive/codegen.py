@@ -58,14 +58,15 @@ ZOH = ("zoh", "the dynamics stepper")
 #: saves little by -Og, so it keeps -O1, as the healthy and faulty-mesh units (-Og saves nothing
 #: there). The stepper: -O3 (0.6 s; its 8-DOF linear steps two rows at a time, about half the
 #: CPU of one row at a time, the contact loop with the 8-DOF sizes as constants, 4-21 % cheaper). COMPILE_CPU_S: each unit's
-#: compile CPU at its flags, from tests/test_bench_compile.py, for the progress message (and
-#: checked there).
+#: compile CPU at its flags, the largest of three runs of tests/test_bench_compile.py on the quiet
+#: 2-core machine, for the progress message (and checked there; the same gcc on a loaded 2-core
+#: machine took 2.6-3x as much).
 FLAGS = {"zoh": ["-O3"], "faulty_tooth_compliance_3": ["-Og"], "faulty_tooth_compliance_16": ["-Og"],
          "faulty_tooth_compliance_full": ["-Og"]}
 DEFAULT_FLAGS = ["-O1"]
-COMPILE_CPU_S = {"healthy": 2.9, "crack_start": 0.3, "separation": 0.2, "faulty": 3.0, "faulty_tooth_compliance_3": 4.1,
-                 "faulty_tooth_compliance_16": 3.2, "faulty_tooth_compliance_64_lanes16": 17.0,
-                 "faulty_tooth_compliance_full": 15.0, "zoh": 0.6}
+COMPILE_CPU_S = {"healthy": 1.0, "crack_start": 0.1, "separation": 0.1, "faulty": 1.1, "faulty_tooth_compliance_3": 1.7,
+                 "faulty_tooth_compliance_16": 1.2, "faulty_tooth_compliance_64_lanes16": 7.8,
+                 "faulty_tooth_compliance_full": 5.8, "zoh": 0.3}
 
 
 def source_hash():

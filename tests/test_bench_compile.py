@@ -31,10 +31,10 @@ def test_first_use_compile_cpu_per_unit(tmp_path):
         print(f"  {unit:36s} {' '.join(u['flags']):4s} {seconds:6.2f}   ({u['compile_cpu_s']})")
     report = sum(cpu[u] for u in REPORT_UNITS)
     print(f"  thesis report's units {REPORT_UNITS}: {report:.1f} s; all units {sum(cpu.values()):.1f} s")
-    for unit, seconds in cpu.items():        # the carried figures stay within a factor 2 of a measurement
+    for unit, seconds in cpu.items():        # the carried figures (quiet machine) within a factor 3 of a measurement
         carried = generated.UNITS[unit]["compile_cpu_s"]
-        assert carried is not None and carried / 2 - 0.2 <= seconds <= 2 * carried + 0.2, (unit, seconds, carried)
-    assert report <= 12.0        # goal 10 s: 10.2-10.5 s measured on the 2-core machine under load
+        assert carried is not None and carried / 3 - 0.2 <= seconds <= 3 * carried + 0.2, (unit, seconds, carried)
+    assert report <= 10.0        # issue 23's goal (3.7-4.0 s measured on the quiet 2-core machine)
 
 
 def test_readme_quotes_the_carried_compile_figures():

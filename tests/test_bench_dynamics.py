@@ -49,7 +49,8 @@ def readme_bounds():
     fraction of scipy.linalg.expm's): the README's bounds."""
     stated = re.search(r"Per simulated second the stepper costs\s+under ([\d.]+) ms CPU .*?`gearfault simulate` end to\s+end "
                        r"under ([\d.]+) ms, .*?the 13 thesis\s+cases, computed afresh \(tables, orbits and\s+TVMS\), under "
-                       r"([\d.]+) s, their exact-step tables in under\s+([\d.]+) of", README.read_text(), flags=re.S)
+                       r"([\d.]+) s, issue 23's goal, their exact-step\s+tables in under\s+([\d.]+) of", README.read_text(),
+                       flags=re.S)
     assert stated, "the README states the dynamics costs (Dynamics, Speed)"
     return tuple(map(float, stated.groups()))
 
@@ -115,7 +116,7 @@ def test_exact_step_against_lsoda_with_the_analytic_jacobian(thesis):
     err = np.max(np.abs(disp - ours)) / np.ptp(ours)
     print(f"\none mesh period ({n} held steps): exact step {t_zoh * 1e6:.0f} us, LSODA + analytic Jacobian (rtol 1e-12, "
           f"restarted per step) {t_lsoda * 1e3:.0f} ms = {t_lsoda / t_zoh:.0f}x; they differ by {err:.1e} of the range")
-    stated = re.search(r"the exact step over one mesh period more than\s+(\d+)× cheaper than LSODA", README.read_text())
+    stated = re.search(r"the exact step over one mesh period more than\s+(\d+)× cheaper\s+than LSODA", README.read_text())
     assert stated, "the README states the exact step against LSODA (Dynamics, Speed)"
     assert err < 3e-9
     assert t_lsoda / t_zoh > float(stated.group(1))

@@ -39,4 +39,5 @@ def test_clean_report_cpu_is_the_readmes(tmp_path):
     print(f"\nclean thesis report (CPU, with compilers): {empty:.1f} s from an empty cache, {cached:.1f} s with the "
           f"compiled units and formulas cached (README: under {empty_bound:g} and {cached_bound:g} s; goal {GOAL_S:g} s); "
           f"unchanged rebuild {unchanged:.2f} s (README: under {rebuild_bound:g} s)")
+    assert empty_bound <= GOAL_S
     assert cached < cached_bound and empty < empty_bound and unchanged < rebuild_bound

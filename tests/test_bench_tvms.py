@@ -51,7 +51,10 @@ def test_tvms_revolution_speed_against_quad(thesis, reference):
     print(f"  quad + brentq    : {per_quad * 1e6:8.1f} us/angle on {sub.size} angles (=> {per_quad * theta.size:.1f} s per revolution)")
     print(f"  speed-up per angle: {per_quad / per_gen:.0f}x  (values equal to 1e-10)")
     print(f"  CLI `gearfault tvms --points 36000 --json`: {t_cli:.2f} s CPU, of which interpreter + imports {t_import:.2f} s")
-    assert per_quad / per_gen > 120          # goal 150x: met on a quiet machine (151-167x), noise-bound below
+    stated = re.search(r"Per angle the generated TVMS costs more than ([\d.]+) times less CPU than scipy's `quad`",
+                       " ".join(README.read_text().split()))
+    assert stated, "the README states the TVMS cost against quad (The model)"
+    assert per_quad / per_gen > float(stated.group(1))          # issue 23's goal 150x is not met
 
 
 def test_faulted_curve_costs_at_most_twice_the_healthy_one(thesis):

@@ -403,7 +403,8 @@ def test_units_are_built_when_first_needed(built, tmp_path, monkeypatch):
     built_in_order = cc.sources()                          # the faulty mesh and its 3-entry instance in parallel
     assert len(built_in_order) == 4 and built_in_order[0] == source("healthy") and built_in_order[3] == source(units[3])
     assert sorted(built_in_order[1:3]) == sorted(map(source, units[1:3]))
-    assert "gearfault: compiling the 16-entry pit model (one time, ~3 s CPU)" in stderr
+    about = generated.UNITS["faulty_tooth_compliance_16"]["compile_cpu_s"]
+    assert f"gearfault: compiling the 16-entry pit model (one time, ~{about:.0f} s CPU)" in stderr
     assert stderr.count("gearfault: compiling") == 4 and "compiling the healthy" in stderr
     for step, values in zip(steps, expected):
         np.testing.assert_array_equal(step["values"], values)
