@@ -76,9 +76,8 @@ def snr_bin(snr):
 
 def members(study, speed_Hz):
     """{member: (shaft Hz, teeth)} with the driving member at speed_Hz."""
-    teeth = {"pinion": study["pinion.teeth"], "gear": study["gear.teeth"]}
-    z = teeth[study["pair.driving"]]
-    return {m: (speed_Hz * z / t, t) for m, t in teeth.items()}
+    z = study.teeth[study["pair.driving"]]
+    return {m: (speed_Hz * z / t, t) for m, t in study.teeth.items()}
 
 
 def feature_names():

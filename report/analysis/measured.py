@@ -37,16 +37,11 @@ class Record:
         None at a constant speed (analysis.inference.infer's ``tracked``)."""
         if self.tracker is None:
             return None
-        teeth = _teeth(study)
-        return {m: (self.tracker, teeth[self.tacho_member] / z) for m, z in teeth.items()}
+        return {m: (self.tracker, study.teeth[self.tacho_member] / z) for m, z in study.teeth.items()}
 
     def as_tuple(self, study):
         """(x, rate_Hz, driving speed_Hz, tracked): the form analysis.inference.infer_baseline takes."""
         return self.x, self.rate_Hz, self.speed_Hz, self.tracked(study)
-
-
-def _teeth(study):
-    return {"pinion": study["pinion.teeth"], "gear": study["gear.teeth"]}
 
 
 def is_file(source):
@@ -76,7 +71,7 @@ def read(study, signal, column, rate_Hz, speed_Hz, tacho, tacho_column, member, 
     for label, value, lo, hi in given:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
             raise StudyError(f"{label} = {value!r}: must be a number in [{lo:g}, {hi:g}] Hz", value=value)
-    teeth = _teeth(study)
+    teeth = study.teeth
     if (tacho is not None or tacho_column is not None) and member not in teeth:
         raise StudyError(f"--tacho-member = {member!r}: one of pinion, gear", value=member)
     x = channel(signal, column, rate_Hz, option)

@@ -149,7 +149,7 @@ def system(study):
 
 def driving_teeth(study):
     """Teeth of the driving member (its speed times them is the mesh frequency)."""
-    return study["gear.teeth"] if study["pair.driving"] == "gear" else study["pinion.teeth"]
+    return study.teeth[study["pair.driving"]]
 
 
 def timing(study):
@@ -160,8 +160,8 @@ def timing(study):
     f_m = z_drv * f_in
     repeat = 1
     if study.fault.any:
-        repeat = study["pinion.teeth"] if study["fault.gear"] == "pinion" else study["gear.teeth"]
-    z_fault = study["pinion.teeth"] if study["fault.gear"] == "pinion" else study["gear.teeth"]
+        repeat = study.teeth[study["fault.gear"]]
+    z_fault = study.teeth[study["fault.gear"]]
     return {"input_Hz": f_in, "mesh_Hz": f_m, "dt_s": 1.0 / (f_m * n), "steps_per_mesh": n,
             "repeat_mesh_periods": repeat, "fault_rotation_Hz": f_m / z_fault, "fault_revolution_s": z_fault / f_m}
 

@@ -125,7 +125,8 @@ class UndercutWarning(UserWarning):
 
 class Study:
     """A validated study: ``values`` maps every key of ``KEYS`` to its (study-unit) value;
-    ``references`` and ``notes`` are the reference data it carries (``engine.references``)."""
+    ``references`` and ``notes`` are the reference data it carries (``engine.references``);
+    ``teeth`` the tooth count of each member, ``geometry`` the pair's (SI) and ``fault`` its fault."""
 
     def __init__(self, values, label="custom", references=(), notes=()):
         if not isinstance(values, Mapping):
@@ -149,6 +150,7 @@ class Study:
         source = self.values["model.lambda_source"]
         if source != "value" and LAMBDA_SOURCES[source][0] is None:
             raise StudyError(f'model.lambda_source = "{source}": {LAMBDA_SOURCES[source][1]}')
+        self.teeth = {"pinion": self.values["pinion.teeth"], "gear": self.values["gear.teeth"]}
         self.geometry = self._pair_geometry()
         self._check_pair()
         self.fault = faults.fault_of(self)
