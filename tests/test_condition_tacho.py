@@ -131,6 +131,9 @@ def test_tacho_refusals_one_line(thesis, tmp_path, record):
                            ({"tacho_column": "tacho"}, "--tacho-column: names a channel of the signal's file")):
         with pytest.raises(StudyError, match=needle):
             diagnose(thesis, x, rate, **({"tacho": tacho} if "speed_Hz" in kwargs else {}), **kwargs)
+    for member in ("ring", ["pinion"], 1):                                           # a name, not a hashable look-alike
+        with pytest.raises(StudyError, match=r"--tacho-member = .*: one of pinion, gear"):
+            diagnose(thesis, x, rate, tacho=tacho, tacho_member=member)
     with pytest.raises(StudyError, match="--signal: 1 samples are not finite"):      # the record checked first
         diagnose(thesis, np.where(np.arange(x.size) == 7, np.nan, x), rate, tacho=tacho)
     path = tmp_path / "rec.npz"

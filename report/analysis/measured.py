@@ -72,7 +72,7 @@ def read(study, signal, column, rate_Hz, speed_Hz, tacho, tacho_column, member, 
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
             raise StudyError(f"{label} = {value!r}: must be a number in [{lo:g}, {hi:g}] Hz", value=value)
     teeth = study.teeth
-    if (tacho is not None or tacho_column is not None) and member not in teeth:
+    if (tacho is not None or tacho_column is not None) and not (isinstance(member, str) and member in teeth):
         raise StudyError(f"--tacho-member = {member!r}: one of pinion, gear", value=member)
     x = channel(signal, column, rate_Hz, option)
     driving = study["pair.driving"]
