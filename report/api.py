@@ -466,7 +466,7 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     if report is not None:
         from gearfault.document import diagnosis_report
         diagnosis_report.check(report)
-    member = tacho_member or study["pair.driving"]
+    member = study["pair.driving"] if tacho_member is None else tacho_member
     record = measured.read(study, signal, column, rate_Hz, speed_Hz, tacho, tacho_column, member, tolerance=tolerance)
     x, speed_Hz, tracker, tracked = record.x, record.speed_Hz, record.tracker, record.tracked(study)
     members, parts = {}, {}

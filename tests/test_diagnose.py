@@ -136,3 +136,30 @@ def test_validate_beside_a_record_is_checked_before_any_work(tmp_path):
                           "--validate: with a record it needs --snr-dB")
     assert_one_line_error(run("diagnose", "--signal", str(missing), "--rate-Hz", "1e4", "--speed-Hz", "20", "--snr-dB",
                               "20", "--validate", "--records", "0"), "--records = 0")
+
+
+WRONG_VALUES = ("x", ["a"], {"a": 1}, float("nan"), (1, 2), np.array([1.0, 2.0]))
+
+
+@pytest.mark.parametrize("name", ["signal", "rate_Hz", "speed_Hz", "column", "snr_dB", "draws", "tacho", "tacho_column",
+                                  "tacho_member", "report", "validate", "tacho_angle_deg", "workers",
+                                  "speed_tolerance_percent", "baseline"])
+def test_every_argument_of_the_wrong_type_gives_a_result_or_one_line_naming_it(thesis, name, tmp_path, monkeypatch):
+    """api.diagnose with one argument a string, list, dict, NaN, tuple or array where it does not
+    belong (a clean 960 Hz mesh line otherwise): a result (the argument is unused, or "x" a valid
+    report folder, in a temporary working folder), or a StudyError of one line naming the
+    argument's option — never another exception."""
+    monkeypatch.chdir(tmp_path)
+    rate = 20000.0
+    t = np.arange(int(0.2 * rate)) / rate
+    x = np.cos(2 * np.pi * 960 * t) + np.random.default_rng(0).normal(0, 0.1, t.size)
+    option = "--" + name.replace("_", "-")
+    for value in WRONG_VALUES:
+        kwargs = {"signal": x, "rate_Hz": rate, "speed_Hz": 20.0, name: value}
+        try:
+            out = diagnose(thesis, **kwargs)
+        except gearfault.StudyError as err:
+            message = str(err)
+            assert "\n" not in message and message.startswith(option), (name, value, message)
+        else:
+            assert out["members"], (name, value)

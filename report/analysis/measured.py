@@ -53,7 +53,11 @@ def channel(source, column, rate_Hz, option="--signal"):
     from gearfault.engine import recording
     if is_file(source):
         return recording.read(source, column, rate_Hz, option)
-    return np.asarray(source, dtype=float).ravel()
+    try:
+        return np.asarray(source, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise StudyError(f"{option} = {' '.join(repr(source).split())[:80]}: must be a file path or an array of "
+                         "numbers (the samples)", value=source) from None
 
 
 def read(study, signal, column, rate_Hz, speed_Hz, tacho, tacho_column, member, option="--signal", tolerance=0.0):
@@ -72,7 +76,7 @@ def read(study, signal, column, rate_Hz, speed_Hz, tacho, tacho_column, member, 
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
             raise StudyError(f"{label} = {value!r}: must be a number in [{lo:g}, {hi:g}] Hz", value=value)
     teeth = study.teeth
-    if (tacho is not None or tacho_column is not None) and not (isinstance(member, str) and member in teeth):
+    if not (isinstance(member, str) and member in teeth):
         raise StudyError(f"--tacho-member = {member!r}: one of pinion, gear", value=member)
     x = channel(signal, column, rate_Hz, option)
     driving = study["pair.driving"]

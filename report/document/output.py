@@ -99,6 +99,8 @@ def check_target(out, option="--out"):
     otherwise; nothing is created, renamed or deleted either way. ``option`` is the name the
     message uses for the path (the command-line option).
     """
+    if not isinstance(out, (str, bytes, os.PathLike)):
+        raise OutputError(f"{option} = {' '.join(repr(out).split())[:80]}: must be a folder path (str or os.PathLike)")
     given = os.fspath(out)
     target = _absolute(given)
     _check(target, given, option)
