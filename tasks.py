@@ -104,6 +104,7 @@ def cross_check(c):
 #: draws[, with a baseline record (analysis.baseline): True, or "matched": at the record's speed])
 DIAGNOSIS_RUNS = {"thesis pair": ("thesis", [], 200, 3, 12),
                   "23/41 pair, accelerometer": ("tests/studies/diagnosis_pair.toml", [], 200, 3, 12),
+                  "23/57 pair, pinion driving": ("tests/studies/diagnosis_pair_23_57.toml", [], 200, 3, 12),
                   "thesis pair, model.root = trochoid": ("thesis", ["model.root=trochoid"], 80, 0, 12),
                   "thesis pair, ISO 1328 grade 6 teeth": ("thesis", ["errors.iso1328_grade=6"], 30, 0, 6),
                   "thesis pair, ISO 1328 grade 6 teeth, with a baseline record": ("thesis", ["errors.iso1328_grade=6"],

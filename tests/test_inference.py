@@ -115,6 +115,20 @@ def test_readme_validation_tables_are_the_pinned_runs():
     assert inference.mismatch_markdown(runs) in readme
 
 
+def test_the_23_57_pairs_cracks_are_mostly_read_as_crack_and_pitting():
+    """The README's account of the 23/57 pair's run (Diagnosis): most of its pinion cracks are read
+    as crack + pitting of the pinion, none as another member's fault or as healthy, and the crack
+    hypothesis' own estimate is within 2 % of q_max."""
+    import json
+    from pathlib import Path
+    run = json.loads((Path(__file__).resolve().parent / "pinned" / "diagnosis_validation.json").read_text())[
+        "23/57 pair, pinion driving"]
+    row = dict(zip(run["labels"], run["confusion"][run["labels"].index("crack (pinion)")]))
+    assert row["crack + pitting (pinion)"] > sum(row.values()) / 2
+    assert row["crack + pitting (pinion)"] + row["crack (pinion)"] == sum(row.values())
+    assert run["severity_mae"]["crack"]["percent_of_max"] < 2.0
+
+
 def test_records_of_one_operating_point_share_a_library(thesis):
     assert inference.library_speed(thesis, 20.13) == 20.0 == inference.library_speed(thesis, 19.81)
     assert inference.library_speed(thesis, 25.37) == 25.4
