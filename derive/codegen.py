@@ -60,7 +60,7 @@ ZOH = ("zoh", "the dynamics stepper")
 #: CPU of one row at a time, the contact loop with the 8-DOF sizes as constants, 4-21 % cheaper). COMPILE_CPU_S: each unit's
 #: compile CPU at its flags, the largest of three runs of tests/test_bench_compile.py on the quiet
 #: 2-core machine, for the progress message (and checked there; the same gcc on a loaded 2-core
-#: machine took 2.6-3x as much).
+#: machine took 2.2-3x as much).
 FLAGS = {"zoh": ["-O3"], "faulty_tooth_compliance_3": ["-Og"], "faulty_tooth_compliance_16": ["-Og"],
          "faulty_tooth_compliance_full": ["-Og"]}
 DEFAULT_FLAGS = ["-O1"]
