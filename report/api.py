@@ -103,7 +103,7 @@ def loaded_contact(study, torques_Nm=None, samples=720, contact_extent="extended
     period = study.geometry["mesh_period"]
     periods = 1
     if study.fault.any:
-        periods = study.teeth[study["fault.gear"]]
+        periods = study.fault_teeth
     theta = np.arange(samples * periods) * period / samples
     rows = []
     for torque in torques_Nm:
@@ -472,7 +472,7 @@ def diagnose(study, signal, rate_Hz, speed_Hz=None, column=None, snr_dB=None, dr
     members, parts = {}, {}
     for m, (shaft_Hz, z) in diagnosis_library.members(study, speed_Hz).items():
         members[m], parts[m] = condition.analyse(x, rate_Hz, shaft_Hz, z, tracked=None if tracked is None else tracked[m])
-    out = {"rate_Hz": float(rate_Hz), "speed_Hz": float(speed_Hz), "mesh_Hz": study.teeth[study["pair.driving"]]
+    out = {"rate_Hz": float(rate_Hz), "speed_Hz": float(speed_Hz), "mesh_Hz": study.driving_teeth
            * speed_Hz, "samples": int(x.size), "duration_s": x.size / rate_Hz, "members": members, "signals": parts}
     if tracker is None:
         out["speed"] = record.refinement

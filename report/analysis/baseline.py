@@ -40,7 +40,7 @@ import math
 import numpy as np
 
 from gearfault.analysis import diagnosis_library as lib_mod
-from gearfault.engine import condition, dynamics, errors
+from gearfault.engine import condition, errors
 
 FEATURES = ("residual_level", "difference_level", "sideband_level", "mesh_level", "residual_kurtosis",
             "difference_kurtosis", "difference_m6a")
@@ -63,7 +63,7 @@ def feature_names():
 
 def hunting_s(study, speed_Hz):
     """The hunting period (s) at the driving speed speed_Hz (engine.errors.hunting_period_s)."""
-    return errors.hunting_period_s(study, dynamics.driving_teeth(study) * speed_Hz)
+    return errors.hunting_period_s(study, study.driving_teeth * speed_Hz)
 
 
 def window(study, speed_Hz):

@@ -76,7 +76,7 @@ def snr_bin(snr):
 
 def members(study, speed_Hz):
     """{member: (shaft Hz, teeth)} with the driving member at speed_Hz."""
-    z = study.teeth[study["pair.driving"]]
+    z = study.driving_teeth
     return {m: (speed_Hz * z / t, t) for m, t in study.teeth.items()}
 
 

@@ -573,7 +573,7 @@ def validate(study, records=30, snr=20.0, rate_Hz=50000.0, window_s=None, draws=
                                       compound_nodes=compound_nodes, **pairs)
     pred = predictive(prepare(lib))
     cases = cases or acceptance_cases(study)
-    teeth = study.teeth[study["pair.driving"]]
+    teeth = study.driving_teeth
     seeds = []
 
     def classify(f, values, truth):

@@ -147,21 +147,14 @@ def system(study):
     return System(mat("M"), mat("K0"), mat("C0"), vec("g"), vec("F"), vec("Fe"))
 
 
-def driving_teeth(study):
-    """Teeth of the driving member (its speed times them is the mesh frequency)."""
-    return study.teeth[study["pair.driving"]]
-
-
 def timing(study):
     """Input speed, mesh period, step, steps per mesh period and the repeat period in steps."""
-    z_drv = driving_teeth(study)
+    z_drv = study.driving_teeth
     f_in = study["dynamics.input_speed_Hz"]
     n = study["dynamics.steps_per_mesh_period"] or automatic_steps(study, z_drv * f_in)
     f_m = z_drv * f_in
-    repeat = 1
-    if study.fault.any:
-        repeat = study.teeth[study["fault.gear"]]
-    z_fault = study.teeth[study["fault.gear"]]
+    z_fault = study.fault_teeth
+    repeat = z_fault if study.fault.any else 1
     return {"input_Hz": f_in, "mesh_Hz": f_m, "dt_s": 1.0 / (f_m * n), "steps_per_mesh": n,
             "repeat_mesh_periods": repeat, "fault_rotation_Hz": f_m / z_fault, "fault_revolution_s": z_fault / f_m}
 

@@ -41,7 +41,7 @@ def default_grid(study):
     """(input speeds Hz, damping ratios) of the default chart: SPEEDS speeds putting f_m from
     FROM to TO times the mesh mode, widened to hold half to 1.5 times the study's own speed
     (bounded to dynamics.input_speed_Hz's range), and RATIOS with the study's own damping ratio."""
-    z = dynamics.driving_teeth(study)
+    z = study.driving_teeth
     f_n, f_op = mesh_mode_Hz(study), study["dynamics.input_speed_Hz"]
     low, high = min(FROM * f_n / z, 0.5 * f_op), max(TO * f_n / z, 1.5 * f_op)
     speeds = np.clip(np.linspace(low, high, SPEEDS), 0.01, 1000.0)
@@ -66,7 +66,7 @@ def chart(study, speeds_Hz=None, damping_ratios=None, progress=None):
             rho[i, j] = ss.spectral_radius ** (1.0 / periods)
         if progress:
             progress(f"damping ratio {zeta:g}: {i + 1} of {ratios.size}")
-    z = dynamics.driving_teeth(study)
+    z = study.driving_teeth
     return {"speed_Hz": speeds.tolist(), "mesh_Hz": (speeds * z).tolist(), "damping_ratio": ratios.tolist(),
             "spectral_radius": rho.tolist(), "unstable": (rho >= 1.0).tolist(), "mesh_mode_Hz": mesh_mode_Hz(linear),
             "operating_speed_Hz": study["dynamics.input_speed_Hz"],

@@ -126,7 +126,8 @@ class UndercutWarning(UserWarning):
 class Study:
     """A validated study: ``values`` maps every key of ``KEYS`` to its (study-unit) value;
     ``references`` and ``notes`` are the reference data it carries (``engine.references``);
-    ``teeth`` the tooth count of each member, ``geometry`` the pair's (SI) and ``fault`` its fault."""
+    ``teeth`` the tooth count of each member (``driving_teeth``, ``fault_teeth``), ``geometry`` the
+    pair's (SI) and ``fault`` its fault."""
 
     def __init__(self, values, label="custom", references=(), notes=()):
         if not isinstance(values, Mapping):
@@ -200,6 +201,16 @@ class Study:
         pairs = _pairs(assignments)
         return Study(_apply(self.values, pairs), self.label + (" (modified)" if pairs else ""),
                      self.references, self.notes)
+
+    @property
+    def driving_teeth(self):
+        """Teeth of the driving member (its speed times them is the mesh frequency)."""
+        return self.teeth[self.values["pair.driving"]]
+
+    @property
+    def fault_teeth(self):
+        """Teeth of the fault member (fault.gear): its tooth 0 carries the fault."""
+        return self.teeth[self.values["fault.gear"]]
 
     def option_codes(self):
         return {k: _CODES[k][self.values[k]] for k in _CODES}

@@ -71,7 +71,7 @@ def fault_in_mesh(study, angles_rad):
     engages at theta = 0): cycles n with n = 0 or n = 1 modulo its tooth count. The generated
     function decides exactly; this superset only spares the fault computation elsewhere."""
     period = study.geometry["mesh_period"]
-    z_f = study.teeth[study["fault.gear"]]
+    z_f = study.fault_teeth
     cycle = np.floor(np.asarray(angles_rad) / period + 1e-9)
     index = cycle - z_f * np.floor(cycle / z_f)
     return (index < 0.5) | (np.abs(index - 1) < 0.5)
@@ -149,7 +149,7 @@ def summary(study, samples=720):
     z = zones(study)
     periods = 1
     if study.fault.any:
-        periods = study.teeth[study["fault.gear"]]
+        periods = study.fault_teeth
     theta = (np.arange(samples * periods) + 0.5) * z["mesh_period_rad"] / samples
     r = mesh_stiffness(study, theta)
     k, double = r["stiffness"], r["double_contact"] > 0.5
@@ -172,7 +172,7 @@ def _resonance(study, iso):
     geo, v = study.geometry, study.values
     one = 1 if v["pinion.teeth"] <= v["gear.teeth"] else 2
     z1, z2 = sorted((v["pinion.teeth"], v["gear.teeth"]))
-    z_drive = study.teeth[v["pair.driving"]]
+    z_drive = study.driving_teeth
     return iso6336.resonance(z1, z2, geo[f"tip_radius{one}"] + geo[f"root_radius{one}"], 2 * geo[f"base_radius{one}"],
                              v["material.density_kg_m3"], v["pair.face_width_mm"] * 1e-3,
                              v["dynamics.input_speed_Hz"] * z_drive / z1, iso)
