@@ -4,25 +4,20 @@ caches, as an installed package has them): `gearfault --version` and `gearfault 
 study's default angles, beside a bare `import numpy` (the floor of any command that computes).
 The bounds are the README's ("Command line"), read from it, so the figure there cannot go stale."""
 import os
-import re
 import sys
-from pathlib import Path
 
 import pytest
 
 from cpu_timing import children_cpu
+from readme_bounds import stated
 
 pytestmark = pytest.mark.bench
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-
 
 def test_cold_start_cpu_is_the_readmes(tmp_path):
-    stated = re.search(r"`gearfault tvms` at the study's default angles costs under ([\d.]+) s CPU, at\s+"
-                       r"most ([\d.]+) s more than a bare .*?`gearfault --version` under ([\d.]+) s",
-                       README.read_text(), flags=re.S)
-    assert stated, "the README states the cold start (Command line)"
-    tvms_bound, over_numpy_bound, version_bound = map(float, stated.groups())
+    tvms_bound, over_numpy_bound, version_bound = stated(
+        r"`gearfault tvms` at the study's default angles costs under ([\d.]+) s CPU, at\s+"
+        r"most ([\d.]+) s more than a bare .*?`gearfault --version` under ([\d.]+) s", "the cold start (Command line)")
     # bytecode written once, to a folder of its own (PYTHONDONTWRITEBYTECODE would recompile every module each run)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"} | {"PYTHONPYCACHEPREFIX": str(tmp_path)}
 

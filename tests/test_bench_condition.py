@@ -2,28 +2,24 @@
 thesis pair from a 60 s record at 50 kHz (3,000,000 samples), in CPU time (time.process_time);
 the README's bounds ("Diagnosis"), read from it: at a stated constant speed (refined from the
 record) and order-tracked by a tacho (issue 26's bound, 2 s)."""
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from cpu_timing import least_cpu
+from readme_bounds import stated
 from gearfault.api import diagnose
 from gearfault.engine import replay
 
 pytestmark = pytest.mark.bench
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-
 
 def readme_bounds_s():
     """{"stated", "tacho"}: the README's bounds on the averages and indicators of a 60 s record
     at 50 kHz (s CPU), at a stated speed and with a tacho."""
-    stated = re.search(r"both members of a 60 s record at 50 kHz take under ([\d.]+) s CPU at a stated constant speed"
-                       r" .*? and under ([\d.]+) s order-tracked by a tacho", " ".join(README.read_text().split()))
-    assert stated, "the README states the cost of a minute's diagnosis (Diagnosis)"
-    return dict(zip(("stated", "tacho"), map(float, stated.groups())))
+    return dict(zip(("stated", "tacho"), stated(r"both members of a 60 s record at 50 kHz take under ([\d.]+) s CPU at "
+                                                r"a stated constant speed .*? and under ([\d.]+) s order-tracked by a tacho",
+                                                "the cost of a minute's diagnosis (Diagnosis)")))
 
 
 def test_diagnose_a_minute_at_50_kHz(thesis):

@@ -11,10 +11,8 @@ getrusage for the command line), ratios asserted, figures printed.
   by engine.exponential and by scipy.linalg.expm);
 * ``gearfault simulate --duration 100``: peak memory.
 """
-import re
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +20,7 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm as scipy_expm
 
 from cpu_timing import children_cpu, least_cpu, per_simulated_second, slope, stream
+from readme_bounds import stated
 from gearfault import api, generated
 from gearfault.analysis import dynamics_tables
 from gearfault.engine import dynamics, exponential, faults, tvms
@@ -41,25 +40,13 @@ def cli_peak(*args):
     return float(used), float(peak)
 
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-
-
 def readme_bounds():
     """(stepper ms, command line ms per simulated second, 13 cases s, their tables' CPU as a
     fraction of scipy.linalg.expm's): the README's bounds."""
-    stated = re.search(r"Per simulated second the stepper costs\s+under ([\d.]+) ms CPU .*?`gearfault simulate` end to\s+end "
-                       r"under ([\d.]+) ms, .*?the 13 thesis\s+cases, computed afresh \(tables, orbits and\s+TVMS\), under "
-                       r"([\d.]+) s, issue 23's goal, their exact-step\s+tables in under\s+([\d.]+) of", README.read_text(),
-                       flags=re.S)
-    assert stated, "the README states the dynamics costs (Dynamics, Speed)"
-    return tuple(map(float, stated.groups()))
-
-
-def readme_ratio(pattern, where):
-    """A cost ratio the README states (``pattern`` with one group), read from it."""
-    stated = re.search(pattern, " ".join(README.read_text().split()))
-    assert stated, f"the README states the cost ratio ({where})"
-    return float(stated.group(1))
+    return stated(r"Per simulated second the stepper costs\s+under ([\d.]+) ms CPU .*?`gearfault simulate` end to\s+end "
+                  r"under ([\d.]+) ms, .*?the 13 thesis\s+cases, computed afresh \(tables, orbits and\s+TVMS\), under "
+                  r"([\d.]+) s, issue 23's goal, their exact-step\s+tables in under\s+([\d.]+) of",
+                  "the dynamics costs (Dynamics, Speed)")
 
 
 def test_marginal_cost_per_simulated_second(thesis):
@@ -116,10 +103,10 @@ def test_exact_step_against_lsoda_with_the_analytic_jacobian(thesis):
     err = np.max(np.abs(disp - ours)) / np.ptp(ours)
     print(f"\none mesh period ({n} held steps): exact step {t_zoh * 1e6:.0f} us, LSODA + analytic Jacobian (rtol 1e-12, "
           f"restarted per step) {t_lsoda * 1e3:.0f} ms = {t_lsoda / t_zoh:.0f}x; they differ by {err:.1e} of the range")
-    stated = re.search(r"the exact step over one mesh period more than\s+(\d+)× cheaper\s+than LSODA", README.read_text())
-    assert stated, "the README states the exact step against LSODA (Dynamics, Speed)"
+    bound, = stated(r"the exact step over one mesh period more than\s+(\d+)× cheaper\s+than LSODA",
+                    "the exact step against LSODA (Dynamics, Speed)")
     assert err < 3e-9
-    assert t_lsoda / t_zoh > float(stated.group(1))
+    assert t_lsoda / t_zoh > bound
 
 
 def test_thirteen_thesis_cases_against_their_exact_step_tables(thesis, monkeypatch):
@@ -163,9 +150,8 @@ def test_thirteen_thesis_cases_against_their_exact_step_tables(thesis, monkeypat
 def test_a_hundred_seconds_stream_in_bounded_memory():
     """`gearfault simulate --duration 100` streams: its CPU and peak memory within the README's
     bounds (Command line)."""
-    stated = re.search(r"gearfault simulate --duration 100 +# under ([\d.]+) s CPU and ([\d.]+) MB", README.read_text())
-    assert stated, "the README states the cost of a 100 s simulation (Command line)"
-    cpu_bound, peak_bound = map(float, stated.groups())
+    cpu_bound, peak_bound = stated(r"gearfault simulate --duration 100 +# under ([\d.]+) s CPU and ([\d.]+) MB",
+                                   "the cost of a 100 s simulation (Command line)")
     used, peak = cli_peak("simulate", "--duration", "100", "--json")
     print(f"\n`gearfault simulate --duration 100`: {used:.1f} s CPU, peak {peak:.0f} MB "
           f"(README: under {cpu_bound:g} s and {peak_bound:g} MB)")
@@ -188,7 +174,7 @@ def test_contact_models_cost_at_most_three_times_the_linear_one(thesis):
         f"{name} {per_second[name] * 1e3:.1f} ms ({counts[name].separations} separations, "
         f"{counts[name].back_contacts} back impacts in 0.4 s)" for name in models))
     assert counts["separation"].separations > 0 and counts["backlash"].back_contacts > 0
-    bound = readme_ratio(r"The contact models cost under ([\d.]+)× the linear one per simulated second", "Contact")
+    bound, = stated(r"The contact models cost under ([\d.]+)× the linear one per simulated second", "the cost ratio (Contact)")
     assert per_second["separation"] < bound * per_second["linear"] and per_second["backlash"] < bound * per_second["linear"]
 
 
@@ -208,6 +194,7 @@ def test_transmission_errors_cost_per_simulated_second(thesis):
     per_second = per_simulated_second(models, [0.95, 1.9, 2.85], stream)
     print("\nper simulated second (CPU), healthy thesis study: " + ", ".join(
         f"{name} {per_second[name] * 1e3:.1f} ms (tables {build[name] * 1e3:.0f} ms)" for name in models))
-    bound = readme_ratio(r"the errors make a simulated second at most ([\d.]+)× as expensive", "Transmission errors")
+    bound, = stated(r"the errors make a simulated second at most ([\d.]+)× as expensive",
+                    "the cost ratio (Transmission errors)")
     assert per_second["linear + errors"] <= bound * per_second["linear"]
     assert per_second["separation + errors"] <= bound * per_second["separation"]

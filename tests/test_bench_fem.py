@@ -3,10 +3,8 @@ ratios asserted: the 2-D FEM of both thesis gears at 22 positions of a mesh peri
 stress and strain from one assembly per member, against assembling each plane on its own; one
 factorisation against re-solving every load case with its own (scipy spsolve); the peak memory
 of the report's FEM (``gearfault fem --profile 24``) and its CPU, against the README's bounds."""
-import re
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,12 +13,10 @@ from scipy.sparse.linalg import spsolve
 pytest.importorskip("skfem", reason="the FEM benchmark needs the [fem] extra")
 
 from cpu_timing import least_cpu  # noqa: E402
+from readme_bounds import stated  # noqa: E402
 from gearfault.finite_elements import elasticity, gearmesh, stiffness  # noqa: E402
 
 pytestmark = pytest.mark.bench
-README = Path(__file__).resolve().parent.parent / "README.md"
-
-
 def test_both_planes_from_one_assembly(thesis):
     theta = np.linspace(0, thesis.geometry["mesh_period"], 22, endpoint=False)
     stiffness.release()
@@ -79,10 +75,8 @@ def test_report_fem_peak_memory():
     done = subprocess.run([sys.executable, "-c", code, "fem", "--profile", "24", "--json"], check=True,
                           capture_output=True, text=True)
     used, peak_kB = done.stderr.split()[-2:]
-    stated = re.search(r"24 profile points .*? take under ([\d.]+) s CPU and\s+peak under ([\d.]+) MB", README.read_text(),
-                       flags=re.S)
-    assert stated, "the README states the cost of the report's FEM (FEM cross-check)"
-    cpu_bound, peak_bound = map(float, stated.groups())
+    cpu_bound, peak_bound = stated(r"24 profile points .*? take under ([\d.]+) s CPU and\s+peak under ([\d.]+) MB",
+                                   "the cost of the report's FEM (FEM cross-check)")
     print(f"\n`gearfault fem --profile 24` (the report's FEM): {float(used):.1f} s CPU, peak {int(peak_kB) / 1024:.0f} MB "
           f"(README: under {cpu_bound:g} s and {peak_bound:g} MB)")
     assert float(used) < cpu_bound and int(peak_kB) < peak_bound * 1024

@@ -2,17 +2,14 @@
 frictionless model, in CPU time (time.process_time), figures printed, the ratio asserted: the
 README's bound ("Sliding friction"), read from it (issue 14 item 6 asked for at most 3x per
 simulated second)."""
-import re
-from pathlib import Path
 
 import pytest
 
 from cpu_timing import least_cpu, per_simulated_second, stream
+from readme_bounds import stated
 from gearfault.engine import dynamics
 
 pytestmark = pytest.mark.bench
-
-README = Path(__file__).resolve().parent.parent / "README.md"
 
 
 @pytest.mark.parametrize("case", [{}, {"fault.crack_mm": 1.6, "fault.pitting": "moderate"},
@@ -35,7 +32,6 @@ def test_friction_costs_at_most_three_times_per_simulated_second(thesis, case):
     print(f"\n{case or 'healthy'}: per simulated second (CPU) none {per_second['none'] * 1e3:.1f} ms, "
           f"friction {per_second['constant'] * 1e3:.1f} ms ({ratio:.2f}x); tables none {build['none']:.3f} s, "
           f"friction {build['constant']:.3f} s")
-    stated = re.search(r"Friction costs under ([\d.]+)× the frictionless model per simulated second",
-                       " ".join(README.read_text().split()))
-    assert stated, "the README states the cost of friction (Sliding friction)"
-    assert ratio < float(stated.group(1))
+    bound, = stated(r"Friction costs under ([\d.]+)× the frictionless model per simulated second",
+                    "the cost of friction (Sliding friction)")
+    assert ratio < bound

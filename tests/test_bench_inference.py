@@ -7,24 +7,22 @@ of issue 26: the fault type right and the 90 % interval holding the true severit
 of the records; a diagnosis with the library cached within the README's bound ("Diagnosis"),
 read from it."""
 import json
-import re
 from pathlib import Path
 
 import pytest
 
+from readme_bounds import stated
 from gearfault.analysis import inference
 
 pytestmark = pytest.mark.bench
 
 PINNED = Path(__file__).resolve().parent / "pinned" / "diagnosis_validation.json"
-README = Path(__file__).resolve().parent.parent / "README.md"
 
 
 def readme_cached_bound_s():
     """The README's bound on a diagnosis with the library cached (s CPU)."""
-    stated = re.search(r"a diagnosis with the library cached takes at most ([\d.]+) s CPU", " ".join(README.read_text().split()))
-    assert stated, "the README states the cost of a cached diagnosis (Diagnosis, Costs)"
-    return float(stated.group(1))
+    return stated(r"a diagnosis with the library cached takes at most ([\d.]+) s CPU",
+                  "the cost of a cached diagnosis (Diagnosis, Costs)")[0]
 
 
 def test_thesis_validation_is_the_pinned_one(thesis):

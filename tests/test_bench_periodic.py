@@ -5,28 +5,24 @@ separating (shooting) case; and the cost per speed of `response` against the tim
 of earlier versions (each speed marched 0.02 s from the previous state, then recorded). The
 bounds are the README's ("Steady state and stability"), read from it. CPU time, the tables
 built in every run (caches cleared), the better of 3 runs."""
-import re
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from readme_bounds import stated
 from gearfault import api
 from gearfault.engine import dynamics
 
 pytestmark = pytest.mark.bench
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-
 
 def readme_bounds():
     """{"linear", "shooting", "response"}: the README's cost ratios of the steady state."""
-    stated = re.search(r"a linear case's orbit and record cost at most ([\d.]+)× the fixed-settle transient .*?"
-                       r"a shooting case at most ([\d.]+)× it; a `response` speed on continued orbits costs under "
-                       r"([\d.]+)× a time-marched one", " ".join(README.read_text().split()))
-    assert stated, "the README states the steady state's cost (Steady state and stability)"
-    return dict(zip(("linear", "shooting", "response"), map(float, stated.groups())))
+    return dict(zip(("linear", "shooting", "response"), stated(
+        r"a linear case's orbit and record cost at most ([\d.]+)× the fixed-settle transient .*?"
+        r"a shooting case at most ([\d.]+)× it; a `response` speed on continued orbits costs under "
+        r"([\d.]+)× a time-marched one", "the steady state's cost (Steady state and stability)")))
 
 
 def _clear():

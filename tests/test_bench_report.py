@@ -6,29 +6,24 @@ compiled units and the formula SVGs made on the way), then again with them cache
 then unchanged (a copy of that build). The bounds are the README's (Layout), read from it, so the
 figures there cannot go stale; issue 23's goal, 30 s from an empty cache, is printed beside them."""
 import os
-import re
 import sys
-from pathlib import Path
 
 import pytest
 
 from cpu_timing import children_cpu
+from readme_bounds import stated
 
 pytestmark = pytest.mark.bench
 
-README = Path(__file__).resolve().parent.parent / "README.md"
 GOAL_S = 30.0
 
 
 def test_clean_report_cpu_is_the_readmes(tmp_path):
     pattern = (r"A clean build of the thesis report .*? costs under ([\d.]+) s CPU with the compiled units and the "
                r"formulas cached, and under ([\d.]+) s from an empty cache").replace(" ", r"\s+")
-    stated = re.search(pattern, README.read_text(), flags=re.S)
-    assert stated, "the README states the clean report's cost (Layout)"
-    cached_bound, empty_bound = map(float, stated.groups())
-    rebuild = re.search(r"an unchanged rebuild is a copy,\s+under ([\d.]+) s CPU for the whole command", README.read_text())
-    assert rebuild, "the README states the cost of an unchanged rebuild (Layout)"
-    rebuild_bound = float(rebuild.group(1))
+    cached_bound, empty_bound = stated(pattern, "the clean report's cost (Layout)")
+    rebuild_bound, = stated(r"an unchanged rebuild is a copy,\s+under ([\d.]+) s CPU for the whole command",
+                            "the cost of an unchanged rebuild (Layout)")
     env = {**os.environ, "GEARFAULT_CACHE": str(tmp_path / "cache")}
     command = [sys.executable, "-m", "gearfault", "report"]
     empty = children_cpu(command + ["--no-cache", "--out", str(tmp_path / "first")], env)

@@ -4,31 +4,25 @@ scipy.integrate.quad + brentq evaluation of the same sympy formulas, measured si
 CPU time (time.process_time; the command line's in its children's getrusage), ratios asserted;
 the faulted and many-pit curves against the README's figures ("Pits of their own size"), read
 from it, so they cannot go stale."""
-import re
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from cpu_timing import children_cpu, least_cpu
+from readme_bounds import stated
 from gearfault import generated
 from gearfault.engine import faults, tvms
 
 pytestmark = pytest.mark.bench
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-
 
 def readme_pit_costs():
     """(faulted curve over the healthy one, 3 random pits over the severe preset, the 33-pit
     curve's CPU s): the README's bounds."""
-    text = " ".join(README.read_text().split())
-    stated = re.search(r"a faulted curve of 36 000 angles \(70 % crack \+ severe\) takes less than ([\d.]+)× the healthy one"
-                       r".*?3 random pits under ([\d.]+)× the severe preset .*?its curve of 36 000 angles takes under "
-                       r"([\d.]+) s CPU", text)
-    assert stated, "the README states the pit curves' costs (Pits of their own size)"
-    return tuple(map(float, stated.groups()))
+    return stated(r"a faulted curve of 36 000 angles \(70 % crack \+ severe\) takes less than ([\d.]+)× the healthy one"
+                  r".*?3 random pits under ([\d.]+)× the severe preset .*?its curve of 36 000 angles takes under "
+                  r"([\d.]+) s CPU", "the pit curves' costs (Pits of their own size)")
 
 
 def test_tvms_revolution_speed_against_quad(thesis, reference):
@@ -51,10 +45,9 @@ def test_tvms_revolution_speed_against_quad(thesis, reference):
     print(f"  quad + brentq    : {per_quad * 1e6:8.1f} us/angle on {sub.size} angles (=> {per_quad * theta.size:.1f} s per revolution)")
     print(f"  speed-up per angle: {per_quad / per_gen:.0f}x  (values equal to 1e-10)")
     print(f"  CLI `gearfault tvms --points 36000 --json`: {t_cli:.2f} s CPU, of which interpreter + imports {t_import:.2f} s")
-    stated = re.search(r"Per angle the generated TVMS costs more than ([\d.]+) times less CPU than scipy's `quad`",
-                       " ".join(README.read_text().split()))
-    assert stated, "the README states the TVMS cost against quad (The model)"
-    assert per_quad / per_gen > float(stated.group(1))          # issue 23's goal 150x is not met
+    bound, = stated(r"Per angle the generated TVMS costs more than ([\d.]+) times less CPU than scipy's `quad`",
+                    "the TVMS cost against quad (The model)")
+    assert per_quad / per_gen > bound          # issue 23's goal 150x is not met
 
 
 def test_faulted_curve_costs_at_most_twice_the_healthy_one(thesis):
